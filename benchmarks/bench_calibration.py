@@ -20,12 +20,14 @@ ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
 ap.add_argument("--out", default="/tmp/bench_calibration.h5")
 ap.add_argument("--json", action="store_true")
 ap.add_argument("--threads", type=int, default=None)
+ap.add_argument("--platens", choices=["fixed", "free"], default="fixed",
+                help="uniaxial platens: fixed (no slip, steel bearing blocks; default) or free (frictionless, YADE)")
 a = ap.parse_args()
 t0 = time.perf_counter()
 log = None if a.json else (lambda r: print("  run %(run)2d %(test)-11s steps %(steps)6d  %(wall_s)5.1f s" % r,
                                          {k: round(v, 5) if isinstance(v, float) else v for k, v in r.items()
                                           if k in ("ktkn", "tan_phi", "nu", "E", "fc", "ft_split", "error")}, flush=True))
-res = cb.run_stage(a.out, a.targets, seeds=a.seeds, run_kw=dict(threads=a.threads), log=log)
+res = cb.run_stage(a.out, a.targets, seeds=a.seeds, run_kw=dict(threads=a.threads), log=log, platens=a.platens)
 wall = time.perf_counter() - t0
 t = cb.targets_from_yaml(a.targets)
 sc = res["scatter"]

@@ -20,11 +20,14 @@ Procedure (each DEM run counted):
 3. fc/ft,split: one compression and one splitting run per iteration; a safeguarded secant on
    log(lever) against log(fc/ft) (first step at most ×1.12, then ×1.5; bisection in log once the
    target is bracketed; a run the solver gives up on counts and steps back) until the ratio is within
-   tol.  The lever is ``tan_phi`` (default) or s (``lever="s"``).  Measured on the default
-   uniform 10 mm prism/disc (seed 1): fc/ft,split ≈ 7.1–7.2 and nearly flat in tan_phi from 0.8
-   to 0.92, then a jump to fc ≈ 111 MPa at tan_phi 1.10 (the assembly no longer fails by
-   shear); s and relDuctility move the ratio by less than 0.5 per doubling.  A ratio of 8.8 thus
-   lies on that cliff, where fc is very sensitive to tan_phi;
+   tol.  Levers are tried in turn (default ``tan_phi`` then s): when one proves insensitive
+   (|d ln R/d ln lever| < 0.2 over two points), the next continues from the best point so far.
+   Measured on the default uniform 10 mm prism/disc (seed 1): with frictionless platens fc/ft,split
+   ≈ 7.2 and flat in tan_phi from 0.8 to 1.0, in s and in relDuctility (7.3 at 100), rising with the
+   interaction radius only to a plateau ≈ 8.2 (1.75–1.85) — the target 8.79 is out of reach; with
+   the platens held laterally (``platens="fixed"``, the default: the lab's fc comes from a specimen
+   between steel bearing blocks whose end friction confines it, ASTM C39) fc rises by ≈ 20 % and
+   fc/ft,split reaches ≈ 8.6;
 4. ft,split: ε0 ← ε0 · ft_target / ft with sigma_t scaled alike (s kept; exact, no new run);
 5. verification: an elastic, a compression and a splitting run with the final parameters.
 
@@ -125,9 +128,15 @@ class Calibrator:
 
     prism, disc : (positions, radii) of the compression prism and the splitting disc [m]
     run_kw : extra keywords for the tests (e.g. ``threads``)
+    platens : lateral restraint of the uniaxial (elastic and compression) platens, "fixed" (default:
+        no slip, the limit of a standard test between steel bearing blocks) or "free" (frictionless,
+        YADE's UniaxialStrainer default); see :mod:`dem.material_tests`
     """
 
-    def __init__(self, prism, disc, run_kw: dict | None = None, log=None):
+    def __init__(self, prism, disc, run_kw: dict | None = None, log=None, platens: str = "fixed"):
+        if platens not in mt.PLATENS:
+            raise CalibrationError(f"platens: expected one of {', '.join(mt.PLATENS)}, got {platens!r}")
+        self.platens = platens
         self.prism = prism
         self.disc = disc
         self.run_kw = dict(run_kw or {})
@@ -155,12 +164,12 @@ class Calibrator:
             self.log(row)
 
     def elastic(self, params):
-        r = mt.uniaxial_test(*self.prism, params, "elastic", **self.run_kw)
+        r = mt.uniaxial_test(*self.prism, params, "elastic", platen_restraint=self.platens, **self.run_kw)
         self._note("elastic", params, r, E=r.E, nu=r.nu)
         return r
 
     def compression(self, params):
-        r = mt.uniaxial_test(*self.prism, params, "compression", **self.run_kw)
+        r = mt.uniaxial_test(*self.prism, params, "compression", platen_restraint=self.platens, **self.run_kw)
         self._note("compression", params, r, fc=r.peak_stress, E_slope=r.E, nu_slope=r.nu)
         return r
 
@@ -184,13 +193,14 @@ def _scale_eps0(p: CpmParams, f: float) -> CpmParams:
 
 
 def calibrate(cal: Calibrator, targets: Targets, base: CpmParams | None = None, tol: float = 0.02,
-              max_iter: int = 10, lever: str = "tan_phi") -> dict:
+              max_iter: int = 10, lever: str | tuple = ("tan_phi", "s")) -> dict:
     """Calibrate ``base`` (its tan_phi, rel_ductility, density, interaction_radius kept) to
     ``targets`` within relative ``tol``; returns a dict with ``params`` (CpmParams), ``achieved``,
     ``runs``, ``history``, ``slopes`` (d ln R/d ln s, dν/dktkn, e(ktkn)=E/young), ``converged``."""
     p = CpmParams() if base is None else base
-    if lever not in ("tan_phi", "s"):
-        raise CalibrationError(f"lever: expected 'tan_phi' or 's', got {lever!r}")
+    levers = (lever,) if isinstance(lever, str) else tuple(lever)
+    if not levers or any(lv not in ("tan_phi", "s") for lv in levers):
+        raise CalibrationError(f"lever: expected 'tan_phi', 's' or a sequence of them, got {lever!r}")
     inner = 0.5 * tol  # aim inside the band so that the verification lands within tol
     # 1. nu -> ktkn
     pts = []
@@ -220,61 +230,29 @@ def calibrate(cal: Calibrator, targets: Targets, base: CpmParams | None = None, 
     # 2. E -> young
     e_ratio = E_a / p.young
     p = replace(p, ktkn=a, young=targets.E / e_ratio, sigma_t=p.sigma_t * (targets.E / e_ratio) / p.young)
-    # 3. fc/ft -> lever (tan_phi by default, or s = sigma_t/(young eps0)); 4. ft -> eps0 (exact
-    # scaling, applied after every split run so that the next runs are at the right ft level)
+    # 3. fc/ft -> lever(s); 4. ft -> eps0 (exact scaling, applied after every split run so that the
+    # next runs are at the right ft level).  When a lever proves insensitive, the next one in
+    # ``levers`` continues from the best point so far.
     R_t = targets.fc / targets.ft_split
-    get = (lambda q: q.tan_phi) if lever == "tan_phi" else _s_of
-    put = (lambda q, v: replace(q, tan_phi=v)) if lever == "tan_phi" else _with_s
-    lo_x, hi_x = (0.05, 5.0) if lever == "tan_phi" else (0.05, 20.0)
-    spts = []
-    insensitive = False
-    fails: list[float] = []  # lever values whose compression run the solver gave up on (treated as above)
-    x = get(p)
-    slope_R = 1.0  # initial guess of d ln R / d ln x
-    for _ in range(max_iter):
-        p = put(p, x)
-        try:
-            rc = cal.compression(p)
-        except RuntimeError as exc:  # the solver gave up during the loading: count it, step back
-            cal.failed(p, exc)
-            fails.append(x)
-            good = [q for q in spts if q[1] < R_t]
-            x = math.sqrt(x * max(good, key=lambda q: q[0])[0]) if good else x / 1.15
-            continue
-        rs = cal.split(p)
-        R = rc.peak_stress / rs.ft_split
-        spts.append((x, R, rc.peak_stress, rs.ft_split, p.eps0))
-        p = _scale_eps0(p, targets.ft_split / rs.ft_split)
-        if abs(R - R_t) <= inner * R_t:
+    spts: list = []  # (lever name, x, R, fc, ft, eps0, params)
+    slopes_R = {}
+    notes = []
+    start = None
+    for lv in levers:
+        p, res_lv = _ratio_search(cal, p, targets, lv, inner, max_iter, spts, start)
+        slopes_R[lv] = res_lv["slope"]
+        if res_lv["converged"]:
             break
-        if len(spts) >= 2:
-            (x0, R0, *_), (x1, R1, *_) = spts[-2], spts[-1]
-            if R1 != R0 and x1 != x0:
-                slope_R = (math.log(R1) - math.log(R0)) / (math.log(x1) - math.log(x0))
-        # safeguards: bracket if one is known, limit the step to a factor 2
-        below = [q for q in spts if q[1] < R_t]
-        above = [q for q in spts if q[1] > R_t]
-        if len(spts) >= 2 and abs(slope_R) < 0.2 and not (below and (above or fails)):
-            insensitive = True  # the lever barely moves fc/ft: give up rather than spend runs
-            break
-        step = (math.log(R_t) - math.log(R)) / slope_R if slope_R > 0.05 else math.copysign(math.log(2.0), math.log(R_t / R))
-        cap = math.log(1.12) if len(spts) == 1 else math.log(1.5)  # fc is steep in tan_phi
-        step = max(-cap, min(cap, step))
-        x_new = x * math.exp(step)
-        if below and (above or fails):
-            xb = max(below, key=lambda q: q[1])[0]
-            xa = min([q[0] for q in above] + fails, key=lambda v: abs(math.log(v / xb)))
-            lo_b, hi_b = min(xa, xb), max(xa, xb)
-            # bracketed: bisect in log(lever) (robust where fc/ft jumps; a secant crawls there)
-            x_new = math.sqrt(lo_b * hi_b)
-        x = min(hi_x, max(lo_x, x_new))
-    best = min(spts, key=lambda t: abs(t[1] - R_t))
-    x_b, R_b, fc_b, ft_b, eps0_b = best
-    p = put(_scale_eps0(p, eps0_b * targets.ft_split / ft_b / p.eps0), x_b)
-    if lever == "s":
-        slope_key = "dlnR_dlns"
-    else:
-        slope_key = "dlnR_dlntanphi"
+        notes.append(res_lv["note"])
+        if spts:
+            start = min(spts, key=lambda t: abs(t[2] - R_t))
+            p = start[6]
+    if not spts:
+        raise CalibrationError("calibration: every compression run failed; no fc/ft_split point")
+    best = min(spts, key=lambda t: abs(t[2] - R_t))
+    _, x_b, R_b, fc_b, ft_b, eps0_b, p_b = best
+    p = _scale_eps0(p_b, targets.ft_split / ft_b)
+    insensitive = abs(R_b - R_t) > inner * R_t
     # 5. verification
     ve = cal.elastic(p)
     vc = cal.compression(p)
@@ -282,21 +260,84 @@ def calibrate(cal: Calibrator, targets: Targets, base: CpmParams | None = None, 
     achieved = dict(E=ve.E, nu=ve.nu, fc=vc.peak_stress, ft_split=vs.ft_split,
                     E_compression_slope=vc.E, strain_at_peak=vc.strain_at_peak)
     rel = {k: achieved[k] / getattr(targets, k) - 1.0 for k in ("E", "nu", "fc", "ft_split")}
+    slopes = {"levers": list(levers), "dnu_dktkn": float(dnu), "E_per_young": e_ratio}
+    for lv, sl in slopes_R.items():
+        slopes["dlnR_dlns" if lv == "s" else "dlnR_dlntanphi"] = sl
+    # the lever a later change of fc/ft_split (scale_params) uses: the most effective one measured
+    ok = {lv: abs(sl) for lv, sl in slopes_R.items() if sl is not None and math.isfinite(sl)}
+    slopes["lever"] = max(ok, key=ok.get) if ok else levers[0]
     return dict(params=p, achieved=achieved, rel_error=rel, converged=all(abs(v) <= tol for v in rel.values()),
-                note=(f"fc/ft_split is insensitive to {lever} (d ln R/d ln {lever} = {slope_R:.3f}); "
-                      f"best ratio {R_b:.3f} vs target {R_t:.3f}") if insensitive else "",
-                runs=cal.runs, history=list(cal.history), tol=tol,
-                slopes={slope_key: slope_R, "lever": lever, "dnu_dktkn": float(dnu), "E_per_young": e_ratio},
+                note=("; ".join(notes) + f"; best fc/ft_split {R_b:.3f} vs target {R_t:.3f}") if insensitive else "",
+                runs=cal.runs, history=list(cal.history), tol=tol, platens=cal.platens,
+                slopes=slopes,
                 curves=dict(elastic=ve.curve, compression=vc.curve, split=vs.curve))
 
 
-def seed_scatter(params: CpmParams, specimens, slopes: dict, targets: Targets, run_kw=None) -> dict:
+def _ratio_search(cal, p, targets, lever, inner, max_iter, spts, start=None):
+    """Safeguarded secant on log(lever) against log(fc/ft_split): one compression and one split
+    run per iteration (first step at most ×1.12, then ×1.5; bisection in log once bracketed; a run
+    the solver gives up on counts and steps back).  Appends (lever, x, R, fc, ft, eps0, params) to
+    ``spts``; returns (params, dict(converged, slope, note))."""
+    R_t = targets.fc / targets.ft_split
+    get = (lambda q: q.tan_phi) if lever == "tan_phi" else _s_of
+    put = (lambda q, v: replace(q, tan_phi=v)) if lever == "tan_phi" else _with_s
+    lo_x, hi_x = (0.05, 5.0) if lever == "tan_phi" else (0.05, 20.0)
+    mine = []
+    fails: list[float] = []  # lever values whose compression run the solver gave up on (treated as above)
+    x = get(p)
+    slope_R = 1.0  # initial guess of d ln R / d ln x
+    if start is not None:  # continue from a point already run (by an earlier lever): no new run
+        _, _, R0, _, ft0, _, p0 = start
+        mine.append((x, R0))
+        p = _scale_eps0(p0, targets.ft_split / ft0)
+        step = math.log(R_t / R0) / slope_R
+        x = x * math.exp(max(-math.log(1.12), min(math.log(1.12), step)))
+    for _ in range(max_iter):
+        p = put(p, x)
+        try:
+            rc = cal.compression(p)
+        except RuntimeError as exc:  # the solver gave up during the loading: count it, step back
+            cal.failed(p, exc)
+            fails.append(x)
+            good = [q for q in mine if q[1] < R_t]
+            x = math.sqrt(x * max(good, key=lambda q: q[0])[0]) if good else x / 1.15
+            continue
+        rs = cal.split(p)
+        R = rc.peak_stress / rs.ft_split
+        mine.append((x, R))
+        spts.append((lever, x, R, rc.peak_stress, rs.ft_split, p.eps0, p))
+        p = _scale_eps0(p, targets.ft_split / rs.ft_split)
+        if abs(R - R_t) <= inner * R_t:
+            return p, dict(converged=True, slope=slope_R, note="")
+        if len(mine) >= 2:
+            (x0, R0), (x1, R1) = mine[-2], mine[-1]
+            if R1 != R0 and x1 != x0:
+                slope_R = (math.log(R1) - math.log(R0)) / (math.log(x1) - math.log(x0))
+        below = [q for q in mine if q[1] < R_t]
+        above = [q for q in mine if q[1] > R_t]
+        if len(mine) >= 2 and abs(slope_R) < 0.2 and not (below and (above or fails)):
+            return p, dict(converged=False, slope=slope_R,
+                           note=f"fc/ft_split is insensitive to {lever} (d ln R/d ln {lever} = {slope_R:.3f})")
+        step = (math.log(R_t) - math.log(R)) / slope_R if abs(slope_R) > 0.05 else math.copysign(math.log(2.0), math.log(R_t / R))
+        cap = math.log(1.12) if len(mine) == 1 else math.log(1.5)  # fc is steep in tan_phi
+        step = max(-cap, min(cap, step))
+        x_new = x * math.exp(step)
+        if below and (above or fails):
+            xb = max(below, key=lambda q: q[1])[0]
+            xa = min([q[0] for q in above] + fails, key=lambda v: abs(math.log(v / xb)))
+            x_new = math.sqrt(min(xa, xb) * max(xa, xb))  # bracketed: bisect in log(lever)
+        x = min(hi_x, max(lo_x, x_new))
+    return p, dict(converged=False, slope=slope_R, note=f"{lever}: no convergence in {max_iter} iterations")
+
+
+def seed_scatter(params: CpmParams, specimens, slopes: dict, targets: Targets, run_kw=None,
+                 platens: str = "fixed") -> dict:
     """Measure E, ν, fc, ft,split on further packings ``specimens`` = [(seed, prism, disc), ...]
     with ``params`` (3 runs each) and propagate the scatter to the parameters."""
     rows = []
     runs = 0
     for seed, prism, disc in specimens:
-        c = Calibrator(prism, disc, run_kw)
+        c = Calibrator(prism, disc, run_kw, platens=platens)
         e = c.elastic(params)
         k = c.compression(params)
         s = c.split(params)
@@ -334,14 +375,20 @@ def scatter_stats(rows, params: CpmParams, slopes: dict) -> dict:
     return out
 
 
-def scale_params(params: CpmParams, from_targets: Targets, to_targets: Targets, slopes: dict | None = None) -> CpmParams:
+def scale_params(params: CpmParams, from_targets: Targets, to_targets: Targets, slopes: dict | None = None,
+                 ratio: str = "follow") -> CpmParams:
     """Map calibrated ``params`` (which reach ``from_targets``) to ``to_targets`` without DEM runs.
 
     Exact (scaling laws): young ∝ E and young·ε0 ∝ ft,split (hence fc too), with
     s = sigma_t/(young ε0), ktkn, tan_phi fixed when ν and fc/ft,split are unchanged.  A change of
     ν or of fc/ft,split needs ``slopes`` (``dnu_dktkn``; ``dlnR_dlntanphi`` or ``dlnR_dlns`` per
-    ``slopes["lever"]``, from the calibration) and is first-order only.
+    ``slopes["lever"]``, from the calibration) and is first-order only.  ``ratio="keep"`` keeps the
+    calibrated fc/ft,split (E and ft,split are met exactly, fc follows ft,split); with
+    ``"follow"`` a ratio change the model cannot follow (|d ln R/d ln lever| < 0.2, a lever that
+    barely moves fc/ft,split) is refused rather than extrapolated.
     """
+    if ratio not in ("follow", "keep"):
+        raise CalibrationError(f"scale_params: ratio must be 'follow' or 'keep', got {ratio!r}")
     if not isinstance(params, CpmParams):
         raise CalibrationError("params must be a CpmParams")
     f, t = from_targets, to_targets
@@ -351,11 +398,15 @@ def scale_params(params: CpmParams, from_targets: Targets, to_targets: Targets, 
     eps0 = params.eps0 * (t.ft_split / f.ft_split) / (t.E / f.E)
     dR = math.log((t.fc / t.ft_split) / (f.fc / f.ft_split))
     tan_phi = params.tan_phi
-    if abs(dR) > 1e-12:
+    if abs(dR) > 1e-12 and ratio == "follow":
         lever = (slopes or {}).get("lever", "s")
         key = "dlnR_dlns" if lever == "s" else "dlnR_dlntanphi"
         if not slopes or not slopes.get(key):
             raise CalibrationError(f"scale_params: a new fc/ft_split ratio needs slopes['{key}'] (from the calibration)")
+        if abs(slopes[key]) < 0.2:
+            raise CalibrationError(
+                f"scale_params: fc/ft_split {f.fc / f.ft_split:.3f} -> {t.fc / t.ft_split:.3f} is out of the model's "
+                f"reach (d ln R/d ln {lever} = {slopes[key]:.3f}); use ratio='keep' to meet E and ft_split only")
         if lever == "s":
             s = s * math.exp(dR / slopes[key])
         else:
@@ -417,10 +468,11 @@ def read_calibration(path) -> dict:
 
 
 def run_stage(out_h5, targets: Targets | str, seeds=(1,), sizes=None, base: dict | None = None, tol: float = 0.02,
-              prism_dims=None, disc_dims=None, run_kw=None, log=None) -> dict:
+              prism_dims=None, disc_dims=None, run_kw=None, log=None, platens: str = "fixed") -> dict:
     """The calibration stage: calibrate on the first seed's specimens, measure the scatter on the
-    others, write ``out_h5``.  targets: a Targets or a material YAML path.  Returns the result dict
-    (with ``scatter``)."""
+    others, write ``out_h5``.  targets: a Targets or a material YAML path; platens: the uniaxial
+    platens' lateral restraint ("fixed" or "free", see :class:`Calibrator`).  Returns the result
+    dict (with ``scatter``)."""
     inputs = []
     if not isinstance(targets, Targets):
         inputs.append(str(targets))
@@ -435,9 +487,10 @@ def run_stage(out_h5, targets: Targets | str, seeds=(1,), sizes=None, base: dict
         pr = mt.specimen("compression", sizes, sd, prism_dims)
         dk = mt.specimen("split", sizes, sd, disc_dims)
         specs.append((sd, (pr.positions, pr.radii), (dk.positions, dk.radii)))
-    cal = Calibrator(specs[0][1], specs[0][2], run_kw, log)
+    cal = Calibrator(specs[0][1], specs[0][2], run_kw, log, platens=platens)
     res = calibrate(cal, targets, b, tol=tol)
-    scatter = seed_scatter(res["params"], specs[1:], res["slopes"], targets, run_kw) if len(specs) > 1 else {}
+    scatter = (seed_scatter(res["params"], specs[1:], res["slopes"], targets, run_kw, platens=platens)
+               if len(specs) > 1 else {})
     # the calibration seed's own verification joins the per-seed table
     if scatter:
         a = res["achieved"]
@@ -448,6 +501,7 @@ def run_stage(out_h5, targets: Targets | str, seeds=(1,), sizes=None, base: dict
     res["wall_s"] = time.perf_counter() - t0
     res["scatter"] = scatter
     meta = dict(seeds=seeds, sizes=sizes if sizes is not None else {"diameter_mm": 10.0}, base=b.as_dict(), tol=tol,
+                platens=platens,
                 prism_dims=list(prism_dims or mt.PRISM), disc_dims=list(disc_dims or mt.DISC))
     write_calibration(out_h5, res, targets, scatter, meta, inputs)
     return res

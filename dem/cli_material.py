@@ -58,6 +58,8 @@ def _add_material(sub):
     p.add_argument("--dims-mm", type=float, nargs="+", default=None,
                    help="specimen dimensions in mm: W B H (prism) or D H (cylinder, disc)")
     p.add_argument("--rate", type=float, default=None, help="strain rate [1/s] (default YADE's, scaled)")
+    p.add_argument("--platens", choices=["free", "fixed"], default="free",
+                   help="uniaxial platens: free (frictionless, YADE's default) or fixed (no lateral slip)")
     _common(p)
     p.set_defaults(func=handler, command="material")
 
@@ -70,6 +72,9 @@ def _add_calibrate(sub):
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3],
                    help="packing seeds: the first calibrates, the rest give the scatter (default 1 2 3)")
     p.add_argument("--tol", type=float, default=0.02, help="relative tolerance on each target (default 0.02)")
+    p.add_argument("--platens", choices=["fixed", "free"], default="fixed",
+                   help="compression platens: fixed (no lateral slip, as steel bearing blocks on an uncapped "
+                        "cylinder; default) or free (frictionless, YADE's UniaxialStrainer)")
     p.add_argument("--prism-mm", type=float, nargs=3, default=None, metavar=("W", "B", "H"),
                    help="compression prism (default 105 105 210)")
     p.add_argument("--disc-mm", type=float, nargs=2, default=None, metavar=("D", "L"),
@@ -138,6 +143,8 @@ def _run_material(args) -> dict:
         if min(dims) < args.packing_size * 1e-3 * 2:
             raise _Bad(f"--dims-mm: specimen {args.dims_mm} mm is smaller than two spheres of {args.packing_size} mm")
     kw = {}
+    if args.test != "split":
+        kw["platen_restraint"] = args.platens
     if args.rate is not None:
         kw["rate"] = args.rate
     if args.threads is not None:
@@ -169,7 +176,7 @@ def _run_calibrate(args) -> dict:
     res = cb.run_stage(args.out, args.targets, seeds=args.seeds, sizes={"diameter_mm": args.packing_size}, base=base,
                        tol=args.tol, prism_dims=tuple(x * 1e-3 for x in args.prism_mm) if args.prism_mm else None,
                        disc_dims=tuple(x * 1e-3 for x in args.disc_mm) if args.disc_mm else None,
-                       run_kw=run_kw, log=log)
+                       run_kw=run_kw, log=log, platens=args.platens)
     sc = res["scatter"]
     return dict(cpm_params=res["params"].as_dict(), targets=targets.as_dict(), achieved=res["achieved"],
                 rel_error=res["rel_error"], converged=res["converged"], runs=res["runs"],

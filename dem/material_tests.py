@@ -9,7 +9,13 @@ YADE peer script ``/work/shared/peers/yade/prism_cpm.py`` (``UniaxialStrainer`` 
 * platens = the spheres whose centre lies within ``dist_factor·r`` (YADE ``distFactor=2.2``) of
   the specimen's end faces along the loading axis (YADE ``negPosExtremeIds``: the end face is the
   axis-aligned bounding box of the spheres); each end moves as one body along the axis (axial DOF
-  blocked, speed ±½·rate·L0, YADE ``asymmetry=0``), free laterally and in rotation;
+  blocked, speed ±½·rate·L0, YADE ``asymmetry=0``), free laterally and in rotation
+  (``platen_restraint="free"``, YADE's ``blockDisplacements=False``: frictionless platens), or
+  held laterally as well (``platen_restraint="fixed"``: the no-slip limit of the end friction of
+  steel bearing blocks on an uncapped specimen, ASTM C39/C39M "Apparatus — bearing blocks"; the end
+  restraint confines the specimen ends and raises the measured strength, the reason for the
+  standard height/diameter of 2 — Neville, *Properties of Concrete*, "Effect of end restraint";
+  real friction restrains partially, so "fixed" is the upper limit);
 * ``set_speeds``: every sphere starts with the axial velocity of the homogeneous strain-rate field
   (YADE ``setSpeeds=True``), so no stress wave runs through the specimen at the start;
 * strain = change of the platen distance / its initial value (mean axial coordinate of each
@@ -136,6 +142,7 @@ class UniaxialResult:
     n_platen: tuple = (0, 0)
     damaged_fraction: float = 0.0
     solver_abort: str = ""
+    platen_restraint: str = "free"
 
     def summary(self) -> dict:
         d = {k: v for k, v in asdict(self).items() if k != "curve"}
@@ -218,7 +225,7 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
                   damping: float = 0.2, dt_safety: float = 0.8, record_every: int = 20,
                   max_strain: float = 0.01, stop_ratio: float = 0.5, min_records: int = 50,
                   elastic_strain: float | None = None, max_steps: int = 400000,
-                  platens=None, gauge_length: float | None = None,
+                  platens=None, gauge_length: float | None = None, platen_restraint: str = "free",
                   threads: int | None = None) -> UniaxialResult:
     """Uniaxial compression/tension of a prism or cylinder (see the module docstring).
 
@@ -227,6 +234,8 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
     gives E and ν only).  area: cross-section [m²] (default: bounding-box section for
     ``cross_section="box"``, π D²/4 of the bounding box for ``"cylinder"``).  platens: optional
     (neg_ids, pos_ids) to use instead of YADE's extreme-layer rule (for the YADE cross-check).
+    platen_restraint: "free" (frictionless, YADE's default) or "fixed" (no lateral slip at the
+    platens; see the module docstring).
     gauge_length: length that divides the platen displacement [m] (default: the initial distance
     of the platen groups' mean axial coordinates; YADE's UniaxialStrainer uses the distance of
     the first sphere of each group, ``originalLength``).
@@ -238,6 +247,8 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
         raise MaterialTestError(f"axis: expected 0, 1 or 2, got {axis!r}")
     if cross_section not in ("box", "cylinder"):
         raise MaterialTestError(f"cross_section: expected box or cylinder, got {cross_section!r}")
+    if platen_restraint not in PLATENS:
+        raise MaterialTestError(f"platen_restraint: expected one of {', '.join(PLATENS)}, got {platen_restraint!r}")
     pos, rad = _check_spheres(positions, radii)
     if rate is None:
         rate = default_rate(test, params)
@@ -276,8 +287,9 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
     d = np.zeros(3)
     d[axis] = sign
     sim = Simulation(pos, rad, params, damping=damping, dt_safety=dt_safety, threads=threads)
-    sim.add_group(PrescribedGroup(top, tuple(d), [0.0], [v_half], dofs="xyz"[axis], name="platen+"))
-    sim.add_group(PrescribedGroup(neg, tuple(-d), [0.0], [v_half], dofs="xyz"[axis], name="platen-"))
+    pd = "xyz"[axis] if platen_restraint == "free" else "xyz"  # fixed: lateral DOFs held too
+    sim.add_group(PrescribedGroup(top, tuple(d), [0.0], [v_half], dofs=pd, name="platen+"))
+    sim.add_group(PrescribedGroup(neg, tuple(-d), [0.0], [v_half], dofs=pd, name="platen-"))
     if set_speeds:
         zc = 0.5 * (z_top0 + z_neg0)
         v = np.zeros_like(pos)
@@ -373,7 +385,7 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
     return UniaxialResult(test=test, E=E, nu=nu, peak_stress=float(stress[ip]), strain_at_peak=float(strain[ip]),
                           curve=curve, steps=int(steps), wall_s=wall, n_spheres=int(pos.shape[0]),
                           n_bonds=int(sim.n_bonds), area=float(area), length0=float(L0), rate=float(rate),
-                          n_platen=(int(neg.size), int(top.size)),
+                          n_platen=(int(neg.size), int(top.size)), platen_restraint=platen_restraint,
                           damaged_fraction=_damaged_fraction(sim, params.eps0),
                           solver_abort=abort or ("stopped: stress rose above the first peak after softening"
                                                  if soft[1] else ""))
@@ -451,6 +463,8 @@ def splitting_test(positions, radii, params: CpmParams | None = None, *, rate: f
 # ----------------------------------------------------------------------------- specimens
 #: default specimen sizes [m]: YADE prism (105 × 105 × 210 mm); Brazilian disc 100 × 50 mm
 PRISM = (0.105, 0.105, 0.21)
+#: lateral restraint of the uniaxial platens (see the module docstring)
+PLATENS = ("free", "fixed")
 DISC = (0.100, 0.050)
 
 

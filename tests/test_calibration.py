@@ -100,3 +100,30 @@ def test_cli_calibrate_bad_input(tmp_path, capsys):
         err = capsys.readouterr().err
         assert "error" in err
         assert not out.exists()
+
+
+def test_scale_params_refuses_a_ratio_the_lever_cannot_reach_and_keeps_it_on_request():
+    p = CpmParams(young=25e9, ktkn=0.22, eps0=1.1e-4, sigma_t=3.1e6)
+    f = cb.Targets(E=30e9, nu=0.2, fc=25e6, ft_split=2.9e6)
+    t = cb.Targets(E=30e9, nu=0.2, fc=30e6, ft_split=2.9e6)  # fc/ft up by 20 %
+    weak = {"lever": "tan_phi", "dlnR_dlntanphi": 0.05}
+    with pytest.raises(cb.CalibrationError, match="out of the model's reach"):
+        cb.scale_params(p, f, t, slopes=weak)
+    q = cb.scale_params(p, f, t, slopes=weak, ratio="keep")
+    assert q == p  # same E and ft_split: nothing to change when the ratio is kept
+    strong = {"lever": "tan_phi", "dlnR_dlntanphi": 2.0}
+    q = cb.scale_params(p, f, t, slopes=strong)
+    assert q.tan_phi == pytest.approx(p.tan_phi * 1.2 ** 0.5)
+
+
+def test_calibrator_platens_and_end_restraint_raises_compressive_strength(tiny):
+    with pytest.raises(cb.CalibrationError, match="platens"):
+        cb.Calibrator(*tiny, platens="glued")
+    p = CpmParams()
+    free = cb.Calibrator(*tiny, platens="free").compression(p)
+    fixed = cb.Calibrator(*tiny, platens="fixed").compression(p)
+    assert free.platen_restraint == "free" and fixed.platen_restraint == "fixed"
+    # end friction confines the specimen ends: a restrained specimen is stronger (Neville, end restraint)
+    assert fixed.peak_stress > 1.05 * free.peak_stress
+    with pytest.raises(mt.MaterialTestError, match="platen_restraint"):
+        mt.uniaxial_test(*tiny[0], p, "compression", platen_restraint="sticky")

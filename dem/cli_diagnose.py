@@ -76,6 +76,10 @@ def _human(d) -> str:
     for k, v in d.parameters.items():
         u = v.get("uncertainty")
         lines.append(f"  {k} = {v['value']:.4g}" + (f" ± {u:.2g}" if u is not None and math.isfinite(u) else ""))
+    ru = getattr(d, "runner_up", None)
+    if ru:
+        lines.append(f"runner-up {ru['name']}: BIC gap {ru['bic_gap']:.1f}, evidence ratio {ru['evidence_ratio']:.3g}"
+                     + ("  -> NOT told apart on these data" if ru["ambiguous"] else ""))
     lines.append("mismatch of the baseline (severity in tolerance units, flagged >= 2):")
     for m in d.baseline["regimes"]:
         lines.append(f"  {'*' if m.get('flagged') else ' '} {m['regime']:<28s} {m['severity']:7.2f}   {m.get('note', '')}")

@@ -179,3 +179,54 @@ def test_every_effect_has_bounds_and_kind():
             assert p.from_unit(p.to_unit(p.default)) == pytest.approx(p.default, rel=1e-9, abs=1e-15)
     assert set(fx.names()) >= {"compliance", "roller_friction", "strength_scatter", "flaw", "surface_damage",
                                "rate_effect", "self_weight", "softening"}
+
+
+@pytest.mark.parametrize("c", [(3.0, 6.93), (2.5, 6.0), (3.5, 8.0)])
+def test_hordijk_constants_keep_GF(c):
+    wc, phi = softening_curve("hordijk", FT, GF, 0.2, hordijk_c=c)
+    w = np.linspace(0, wc, 40001)
+    assert np.trapezoid(FT * phi(w / wc), w) == pytest.approx(GF, rel=2e-3)
+    assert phi(0.0) == pytest.approx(1.0) and phi(1.0) == pytest.approx(0.0, abs=1e-9)
+    if c == (3.0, 6.93):
+        assert wc == pytest.approx(5.136 * GF / FT)  # Hordijk (1991)
+
+
+def test_self_weight_density_is_the_records():
+    """With a density (or a mass) in the record the effect has no fitted parameter."""
+    from types import SimpleNamespace as NS
+    e = fx.get("self_weight")
+    rec = NS(material=NS(density_kg_m3=2380.0), specimen=NS(mass_kg=None, length_mm=500, width_mm=100, depth_mm=100))
+    assert e.params(beam(), rec) == [] and e.fixed(beam(), rec) == {"density_kg_m3": 2380.0}
+    rec2 = NS(material=NS(density_kg_m3=None), specimen=NS(mass_kg=12.0, length_mm=500, width_mm=100, depth_mm=100))
+    assert e.fixed(beam(), rec2)["density_kg_m3"] == pytest.approx(12.0 / 0.005)  # m / V
+    assert len(e.params(beam(), None)) == 1  # no record: fitted
+
+
+def test_generator_effect_size_compliance_is_springs_in_series(tmp_path):
+    """The benchmark's effect size of an extra compliance ΔC: measured initial stiffness
+    k' = 1/(1/k + ΔC) (springs in series), the peak load unchanged."""
+    from dem.diagnosis.synth import LAB_COMPLIANCE, generate, make_batch
+    t = generate(tmp_path / "r", make_batch(5), "compliance", "seed", seed=3, params={"factor": 2.0})
+    es = t["effect_size"]
+    assert abs(es["peak_change_percent"]) < 0.5
+    # the normal specimen's measured stiffness k (beam + lab compliance) is what the record would show
+    inp = beam(length_m=0.504, width_m=0.105, depth_m=0.105, span_m=0.45, load_span_m=0.15)
+    # independent estimate of k: Timoshenko load-point compliance + the lab's, within the generator's
+    # scatter (E ±3 %, hinge pre-cracking below 45 % of the peak is nil); compare the ratio loosely
+    E_rec = float(__import__("yaml").safe_load((tmp_path / "r" / "record.yaml").read_text())["material"]["E_GPa"]) * 1e9
+    inp.material["E_Pa"] = E_rec
+    from dem.diagnosis.hinge import elastic_compliance
+    Cb = elastic_compliance(inp)[0] + LAB_COMPLIANCE
+    expect = 100.0 * (Cb / (Cb + 2.0 * LAB_COMPLIANCE) - 1.0)
+    assert es["stiffness_change_percent"] == pytest.approx(expect, abs=3.0)
+    assert es["detectable"]
+
+
+def test_strength_scatter_prior_is_lognormal_about_mc2010():
+    """MC2010: fctk,0.05 = 0.7 fctm -> cov = 0.3/1.645 = 0.18; one log-sd (0.5) above it costs 1."""
+    e = fx.get("strength_scatter")
+    assert e.COV_PRIOR == pytest.approx(0.3 / 1.645, abs=0.003)
+    assert e.prior_penalty({"cov": 0.1}) == 0.0 and e.prior_penalty({"cov": e.COV_PRIOR}) == 0.0
+    assert e.prior_penalty({"cov": e.COV_PRIOR * math.exp(0.5)}) == pytest.approx(1.0)
+    assert e.prior_penalty({"cov": e.COV_PRIOR * math.exp(1.0)}) == pytest.approx(4.0)
+    assert fx.get("flaw").prior_penalty({"depth_m": 0.02}) == 0.0  # flat prior inside the bounds

@@ -1,8 +1,15 @@
-"""Regenerate the SYNTHETIC example record data/records/synthetic_L1 (not a measurement).
+"""Regenerate the SYNTHETIC example records under data/records/ (none is a measurement).
 
     python data/records/make_synthetic.py
 
-An analytic crosshead-controlled third-point test of the seed's beam L1 (504 x 105 x 105 mm,
+1. batch_A_*: one concrete batch made by the diagnosis benchmark's generator
+   (dem.diagnosis.synth: a richer model than the diagnosis baseline, lab-like noise, seating toe,
+   uneven sampling; each specimen its own "packing seed" of strength heterogeneity): two
+   companion beams taken as normal (batch_A_ref1, batch_A_ref2, 100x100x400 mm, span 300 mm)
+   and four test beams (batch_A_beam1..4) in which a concealed effect may be switched on.  Which
+   one is written ONLY in ANSWERS.md.  companions.yaml says which records are the companions of
+   which (the diagnosis's --reference; each reference is checked against the other one).
+2. synthetic_L1, a different generator (below): an analytic crosshead-controlled third-point test of the seed's beam L1 (504 x 105 x 105 mm,
 span 450 mm): net mid-span deflection of an elastic beam, Euler-Bernoulli bending plus Timoshenko
 shear, delta = P*(23 L^3/(1296 E I) + L/(6 kappa G A)); plus machine compliance 1e-5 mm/N and a
 seating toe s0*(1 - exp(-P/Ps)) in the crosshead; mild pre-peak nonlinearity above 80 % of the
@@ -30,7 +37,42 @@ def crosshead_mm(P):
     return deflection_mm(P) + P / K_MACHINE + S0 * (1 - np.exp(-P / PS))
 
 
-def main(out=Path(__file__).parent / "synthetic_L1", seed=7):
+HERE = Path(__file__).parent
+#: the concealed cases: folder -> (effect or None, geometry, seed, fixed effect parameters)
+BATCH_A = {
+    "batch_A_beam1": ("flaw", "seed", 4101, {"depth_rel": 0.3, "x_rel": 0.55}),
+    "batch_A_beam2": ("compliance", "astm150", 4102, {"factor": 2.0}),
+    "batch_A_beam3": (None, "seed", 4103, None),
+    "batch_A_beam4": ("softening", "seed", 4104, {"GF_factor": 0.4}),
+}
+BATCH_A_SEED = 2031
+
+
+def make_batch_a(root=HERE):
+    """Write the batch_A records and companions.yaml; returns {folder: hidden truth}."""
+    import yaml
+
+    from dem.diagnosis.synth import generate, make_batch
+    from stageio import atomic_write_bytes
+
+    batch = make_batch(BATCH_A_SEED)
+    truths = {}
+    refs = ["batch_A_ref1", "batch_A_ref2"]
+    for i, name in enumerate(refs):
+        truths[name] = generate(root / name, batch, None, "reference", seed=4001 + i, rid=name)
+    for name, (eff, geo, seed, params) in BATCH_A.items():
+        truths[name] = generate(root / name, batch, eff, geo, seed=seed, rid=name, params=params)
+    comp = {name: list(refs) for name in BATCH_A}
+    comp["batch_A_ref1"] = ["batch_A_ref2"]
+    comp["batch_A_ref2"] = ["batch_A_ref1"]
+    text = ("# companion (reference) records of each record, folders relative to data/records/:\n"
+            "# python -m dem diagnose data/records/R --reference data/records/C ... for each C of R\n"
+            + yaml.safe_dump(comp, sort_keys=True))
+    atomic_write_bytes(root / "companions.yaml", text.encode())
+    return truths
+
+
+def main(out=HERE / "synthetic_L1", seed=7):
     rng = np.random.default_rng(seed)
     Pg = np.linspace(0, PMAX, 20001)
     x_peak = crosshead_mm(PMAX)
@@ -60,5 +102,35 @@ def main(out=Path(__file__).parent / "synthetic_L1", seed=7):
     return out
 
 
+def write_answers(truths, root=HERE):
+    """ANSWERS.md: the hidden truth of every generated record (the records do not carry it)."""
+    from stageio import atomic_write_bytes
+
+    lines = ["# Answers to the shipped example records (do not read before diagnosing)", "",
+             "Written by data/records/make_synthetic.py together with the records.  The records themselves do",
+             "not carry the effect; `python -m dem diagnose data/records/R --reference ...` (companions in",
+             "companions.yaml) should name it.", "",
+             "| record | concealed effect | true parameters | generator (richer model than the baseline) |",
+             "|---|---|---|---|",
+             "| synthetic_L1 | compliance: machine compliance 1e-5 mm/N in the crosshead and no companions to "
+             "calibrate it, so against a rigid-machine baseline it is the missing effect (the peak is set to L1's "
+             "reported 14660 N, not by a model) | compliance_m_per_N = 1e-08 | make_synthetic.main (analytic elastic "
+             "beam, 8 % pre-peak softening of the secant, brittle drop) |"]
+    for k, t in truths.items():
+        ps = ", ".join(f"{a} = {v:.4g}" for a, v in t["params"].items() if isinstance(v, (int, float)))
+        u = t["richer"]
+        gen = (f"packing seed {t['packing_seed']}, Hordijk c1 = {u['hordijk_c1']:.2f}, c2 = {u['hordijk_c2']:.2f}, "
+               f"hinge width {u['hinge_width_rel']:.2f} d, own strength cov {u['normal_cov']:.3f}, pre-peak "
+               f"microcracking {u['prepeak_beta']:.3f}; true crack at {t['crack_x_mm']:+.1f} mm")
+        lines.append(f"| {k} | {t['effect']} | {ps or '-'} | {gen} |")
+    atomic_write_bytes(root / "ANSWERS.md", ("\n".join(lines) + "\n").encode())
+
+
 if __name__ == "__main__":
     print(main())
+    truths = make_batch_a()
+    write_answers(truths)
+    for k in truths:
+        print(HERE / k)
+    print(HERE / "companions.yaml")
+    print(HERE / "ANSWERS.md")

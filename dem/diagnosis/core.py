@@ -14,8 +14,8 @@ from scipy.optimize import minimize
 from dem.records import Record, load_record
 
 from . import effects as fx
-from .fit import CandidateFit, Evaluator, decide, refit, score_all
-from .locate import align, compare, locate
+from .fit import CandidateFit, Evaluator, decide, refit, runner_up, score_all
+from .locate import Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
 
 __all__ = ["Diagnosis", "diagnose", "calibrate_references", "Calibration", "baseline_input"]
@@ -36,13 +36,14 @@ class Calibration:
     references: list[str]
     per_reference_compliance: list[float] = field(default_factory=list)
     rmse_N: list[float] = field(default_factory=list)
+    allowance: Allowance = field(default_factory=Allowance)
 
     def to_dict(self) -> dict:
         return {"ft_MPa": self.ft_Pa / 1e6, "GF_N_per_m": self.GF_N_per_m,
                 "compliance_mm_per_kN": self.compliance_m_per_N * 1e6, "n_references": self.n_references,
                 "simulator_calls": self.simulator_calls, "references": self.references,
                 "per_reference_compliance_mm_per_kN": [c * 1e6 for c in self.per_reference_compliance],
-                "rmse_N": self.rmse_N}
+                "rmse_N": self.rmse_N, "model_error_allowance": self.allowance.to_dict()}
 
 
 _CAL_CACHE: dict = {}
@@ -94,7 +95,7 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
 
     def run(theta):
         ft, GF = ft0 * math.exp(theta[0]), GF0 * math.exp(theta[1])
-        tot, Cs, rms = 0.0, [], []
+        tot, Cs, rms, cmps = 0.0, [], [], []
         for r, al, inp in zip(refs, als, inps):
             i2 = inp.with_material(ft_Pa=ft, GF_N_per_m=GF)
             raw = simulator.simulate(i2)
@@ -106,7 +107,8 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
             tot += n_effs[len(Cs)] * math.log(float(np.dot(c.residual, c.residual)) / len(c.residual))
             Cs.append(C)
             rms.append(c.metrics["rmse_N"])
-        state[tuple(np.round(theta, 10))] = (Cs, rms)
+            cmps.append(c)
+        state[tuple(np.round(theta, 10))] = (Cs, rms, cmps)
         return tot + (theta[1] / GF_PRIOR_LOG_SD) ** 2
 
     res = minimize(run, np.zeros(2), method="Nelder-Mead",
@@ -114,11 +116,17 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
                    options={"maxfev": max(8, budget), "xatol": 2e-3, "fatol": 1e-5,
                             "initial_simplex": np.array([[0, 0], [0.15, 0], [0, 0.4]])})
     run(res.x)
-    Cs, rms = state[tuple(np.round(res.x, 10))]
+    Cs, rms, cmps = state[tuple(np.round(res.x, 10))]
     cal = Calibration(ft0 * math.exp(res.x[0]), GF0 * math.exp(res.x[1]), float(np.mean(Cs)), len(refs), calls[0],
-                      [str(r.path) for r in refs], Cs, rms)
+                      [str(r.path) for r in refs], Cs, rms, Allowance.from_references(cmps, als))
     _CAL_CACHE[key] = cal
     return cal
+
+
+def _same_geometry(rec: Record, refs: Sequence[Record], rel: float = 0.10) -> bool:
+    """True when some reference has the record's depth and span within ``rel``."""
+    d, L = rec.specimen.depth_mm, rec.setup.span_mm
+    return any(abs(r.specimen.depth_mm / d - 1.0) <= rel and abs(r.setup.span_mm / L - 1.0) <= rel for r in refs)
 
 
 def baseline_input(rec: Record, cal: Calibration | None, compliance_m_per_N: float | None = None) -> tuple[SimInput, float, list[str]]:
@@ -158,6 +166,8 @@ class Diagnosis:
     n_eff: float
     mismatch_after: list[dict] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    runner_up: dict | None = None
+    ambiguous: bool = False
     # for the figure (not serialised)
     _aligned: Any = field(default=None, repr=False)
     _base_curve: Any = field(default=None, repr=False)
@@ -166,7 +176,8 @@ class Diagnosis:
 
     def to_dict(self) -> dict:
         keys = ("record", "effect", "parameters", "mismatch", "fit_before", "fit_after", "candidates", "reason",
-                "baseline", "simulator", "simulator_calls", "n_eff", "mismatch_after", "notes")
+                "baseline", "simulator", "simulator_calls", "n_eff", "mismatch_after", "notes", "runner_up",
+                "ambiguous")
         return _clean({k: getattr(self, k) for k in keys})
 
     def to_json(self, **kw) -> str:
@@ -218,7 +229,18 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     cal = calibrate_references(refs, simulator) if refs else None
     inp, C0, notes = baseline_input(rec, cal, compliance_m_per_N)
     al = align(rec)
+    al.allowance = cal.allowance if cal is not None else Allowance()
+    if cal is not None and not _same_geometry(rec, refs):
+        # a model error measured on one geometry does not carry over to another (the size effect
+        # and the softening branch depend on depth and span): the stated defaults are the floor
+        al.allowance = al.allowance.at_least(Allowance(), "the record's depth/span differ from the references' "
+                                                          "by > 10 %: the defaults are the floor")
+    al.normal_compliance_m_per_N = C0
+    if cal is not None and len(cal.per_reference_compliance) > 1 and cal.compliance_m_per_N > 0:
+        al.compliance_rel_sd = float(np.std(cal.per_reference_compliance, ddof=1) / cal.compliance_m_per_N)
     notes += al.notes
+    notes.append(f"model-error allowance ({al.allowance.source}): " + ", ".join(
+        f"{k} {100 * getattr(al.allowance, k):.1f} %" for k in Allowance.KEYS))
     notes.append(f"seating toe {al.toe_m * 1e3:.4f} mm removed; load noise {al.noise_N:.1f} N")
     ev = Evaluator(rec, al, simulator, inp, C0)
     base_cmp = compare(al, ev.baseline_curve)
@@ -237,6 +259,10 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
             fits.append(refit(eff, ev, budget=budget))
     n_eff = score_all(baseline, fits, al) if fits else float("nan")
     effect, chosen, reason = decide(before, baseline, fits, al)
+    ru = runner_up(chosen, fits)
+    if ru is not None and ru["ambiguous"]:
+        reason += (f"; NOT told apart from {', '.join(ru['not_told_apart'])} on these data (runner-up "
+                   f"{ru['name']}: BIC gap {ru['bic_gap']:.1f}, evidence ratio {ru['evidence_ratio']:.1f})")
     if skipped:
         notes.append(f"not supported by simulator {simulator.name}: {', '.join(skipped)}")
     best = chosen if chosen is not None else baseline
@@ -248,10 +274,11 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
         candidates=[c.summary() for c in fits], reason=reason,
         baseline={"E_GPa": inp.material["E_Pa"] / 1e9, "ft_MPa": inp.material["ft_Pa"] / 1e6,
                   "GF_N_per_m": inp.material["GF_N_per_m"], "compliance_mm_per_kN": C0 * 1e6,
-                  "calibration": cal_d, "regimes": [m.to_dict() for m in before]},
+                  "calibration": cal_d, "regimes": [m.to_dict() for m in before],
+                  "model_error_allowance": al.allowance.to_dict()},
         simulator=getattr(simulator, "name", type(simulator).__name__), simulator_calls=ev.calls,
         n_eff=n_eff, mismatch_after=[m.to_dict() for m in (chosen.mismatch_after if chosen else before)],
-        notes=notes,
+        notes=notes, runner_up=ru, ambiguous=bool(ru is not None and ru["ambiguous"]),
     )
     d._aligned, d._base_curve, d._best_curve, d._before = al, ev.baseline_curve, (chosen.curve if chosen else None), before
     return d

@@ -1,19 +1,27 @@
 """Refit each candidate effect and choose between them.
 
 Score: BIC on an effective sample size,
-    BIC = n_eff·ln(RSS/n) + k·ln(n_eff) + χ²_crack,
+    BIC = (n_eff/n)·RSS/σ² + k·ln(n_eff) + χ²_crack,   σ² = noise² + (model error · peak)²,
 RSS over the residual vector of :func:`locate.compare` (load vs crosshead on the grid, plus load
-vs net deflection on the rising branch when both have it), n its length, n_eff the AR(1)
-effective sample size (:func:`dem.records.effective_sample_size`) of the record's noise on the
-grid (the record minus its own smoothing; one n_eff for all models so that scores compare; a
-misfit's own residuals are correlated by the misfit, not by the data), k the
-fitted parameters plus those taken from the observation, χ²_crack = (crack-position distance /
-(0.1·depth))².  Decision (see :func:`decide`): ``none`` when the baseline is within tolerance in
-every regime; otherwise the best-scoring candidate that improves the BIC by more than
-DELTA_BIC_MIN = 10 ("very strong" evidence on Kass & Raftery's 1995 scale, JASA 90:773) and
-explains the located mismatch (every clearly flagged regime, severity >= FLAG + 1, falls below
-max(FLAG, half of what it was); marginal ones do not get worse; no other regime becomes flagged
-beyond FLAG + 1); ``unexplained`` when none does.
+vs net deflection on the rising branch when both have it), n its length; σ the record's noise
+and the baseline's model error on the load curve (:func:`curve_sigma`: at least
+CURVE_MODEL_ERROR = 3 % of the peak, more when the references show more) — the baseline is not
+the simulator that made the record, so fits that differ by less than its model error tie and the
+parameter penalty decides; n_eff the smaller AR(1) effective sample size
+(:func:`dem.records.effective_sample_size`) of the record's noise on the grid and of the best
+fit's residuals (a smooth model error is not n independent samples); k the fitted parameters
+plus those taken from the observation; χ²_crack = (crack-position distance / (0.1·depth))²;
+plus the effect's prior penalty −2·ln p(θ)/p(mode) where physics gives a prior
+(:meth:`Effect.prior_penalty`, e.g. strength_scatter's cov).
+
+Decision (see :func:`decide`): ``none`` when the baseline is within tolerance in every regime;
+otherwise the best-scoring candidate that improves the BIC by more than DELTA_BIC_MIN = 10
+("very strong" evidence on Kass & Raftery's 1995 scale, JASA 90:773) and explains the located
+mismatch (every clearly flagged regime, severity >= FLAG + 1, falls below max(FLAG, half of what
+it was); marginal ones do not get worse; no other regime becomes flagged beyond FLAG + 1);
+``unexplained`` when none does.  The runner-up (:func:`runner_up`) is reported with the evidence
+ratio exp(ΔBIC/2); below a BIC gap of AMBIGUOUS_BIC_GAP = 6 the answer says the data do not tell
+the two apart.
 
 Refit: quick_fit where the effect has one, then a bounded search in the unit cube of the
 parameters with at most ``budget`` simulator calls (1 parameter: scipy's bounded Brent,
@@ -35,9 +43,13 @@ from . import effects as fx
 from .locate import FLAG, Aligned, Comparison, Mismatch, compare, locate
 from .simulator import SimCurve, SimInput, Simulator, measure
 
-__all__ = ["Evaluator", "CandidateFit", "refit", "score_all", "decide", "DELTA_BIC_MIN"]
+__all__ = ["Evaluator", "CandidateFit", "refit", "score_all", "decide", "runner_up", "DELTA_BIC_MIN",
+           "AMBIGUOUS_BIC_GAP"]
 
 DELTA_BIC_MIN = 10.0
+#: BIC gap below which the best and the runner-up are reported as not told apart by the data:
+#: 6 = the lower end of "strong" evidence on Kass & Raftery's scale (evidence ratio e^3 ≈ 20)
+AMBIGUOUS_BIC_GAP = 6.0
 
 
 class BudgetExceeded(Exception):
@@ -99,6 +111,7 @@ class CandidateFit:
     mismatch_after: list[Mismatch] = field(default_factory=list)
     explains: bool = False
     note: str = ""
+    prior_chi2: float = 0.0
 
     def summary(self) -> dict:
         return {"name": self.name, "enters": self.enters,
@@ -106,7 +119,9 @@ class CandidateFit:
                 "k": self.k, "simulator_calls": self.calls, "rss_N2": self.rss, "bic": self.bic,
                 "delta_bic": self.delta_bic, "explains_mismatch": self.explains,
                 "rmse_N": self.comparison.metrics["rmse_N"],
-                "peak_error_percent": self.comparison.metrics["peak_error_percent"], "note": self.note}
+                "peak_error_percent": self.comparison.metrics["peak_error_percent"],
+                "severity_after": {m.regime: m.severity for m in self.mismatch_after}, "prior_penalty": self.prior_chi2,
+                "note": self.note}
 
 
 def _rss(c: Comparison) -> float:
@@ -172,7 +187,7 @@ def refit(effect: fx.Effect, ev: Evaluator, budget: int = 40, n_eff_guess: float
     k = len(plist) + effect.n_observed_params(inp, rec)
     return CandidateFit(effect.name, effect.enters, {kk: float(v) for kk, v in params.items()}, unc, k,
                         ev.calls - calls0, _rss(cmp), len(cmp.residual), cmp.crack_chi2, cmp,
-                        ev.measured(effect, params), note=note)
+                        ev.measured(effect, params), note=note, prior_chi2=float(effect.prior_penalty(params)))
 
 
 def _simplex(u0):
@@ -240,17 +255,43 @@ def noise_n_eff(aligned: Aligned, n: int) -> float:
     return float(max(1.0, min(n, n * ne / len(r))))
 
 
+#: model-error scale of the load curve in the score, of the peak load: the default pre-peak
+#: allowance (locate.Allowance) — references of one geometry cannot show the model error of
+#: another, so the score never takes less
+CURVE_MODEL_ERROR = 0.03
+
+
+def curve_sigma(aligned: Aligned) -> float:
+    """σ of one residual element, N: the record's noise and the baseline's model error on the load
+    curve (max(CURVE_MODEL_ERROR, the measured pre-peak allowance) × peak) in quadrature.  A misfit
+    smaller than the model error is not evidence for an effect."""
+    a = max(CURVE_MODEL_ERROR, aligned.allowance.pre_peak)
+    return float(math.hypot(aligned.noise_N, a * aligned.peak_N))
+
+
 def score_all(baseline: CandidateFit, cands: list[CandidateFit], aligned: Aligned | None = None) -> float:
-    """Fill bic/delta_bic of the baseline and the candidates; returns the n_eff used (that of the
-    record's noise when ``aligned`` is given, else of the best model's residuals)."""
+    """Fill bic/delta_bic of the baseline and the candidates; returns the n_eff used.
+
+    With ``aligned``: BIC = (n_eff/n)·RSS/σ² + k·ln(n_eff) + χ²_crack, σ = :func:`curve_sigma`
+    (Gaussian residuals of known variance = noise + model error, n_eff the smaller of the AR(1)
+    effective sample sizes of the record's noise and of the best fit's residuals): fits that differ by less than the model error tie, and the
+    parameter penalty then prefers the simpler effect.  Without: the profile-likelihood form
+    n_eff·ln(RSS/n) with n_eff of the best model's residuals."""
     allf = [baseline] + cands
     if aligned is not None:
-        n_eff = noise_n_eff(aligned, baseline.n)
+        # the record's noise, or the best fit's residuals when they are more correlated (a
+        # model error the best candidate leaves is smooth: it is not n independent samples)
+        best = min(allf, key=lambda c: c.rss)
+        n_eff = min(noise_n_eff(aligned, baseline.n), effective_sample_size(best.comparison.residual))
+        s2 = curve_sigma(aligned) ** 2
+        for c in allf:
+            c.bic = float(n_eff / c.n * c.rss / s2 + c.k * math.log(max(n_eff, 1.0)) + c.crack_chi2 + c.prior_chi2)
     else:
         best = min(allf, key=lambda c: c.rss)
         n_eff = effective_sample_size(best.comparison.residual)
-    for c in allf:
-        c.bic = float(n_eff * math.log(max(c.rss, 1e-300) / c.n) + c.k * math.log(max(n_eff, 1.0)) + c.crack_chi2)
+        for c in allf:
+            c.bic = float(n_eff * math.log(max(c.rss, 1e-300) / c.n) + c.k * math.log(max(n_eff, 1.0)) + c.crack_chi2
+                          + c.prior_chi2)
     for c in allf:
         c.delta_bic = float(baseline.bic - c.bic)
     return float(n_eff)
@@ -282,3 +323,22 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
     else:
         why = "no candidate could be tried"
     return "unexplained", None, why
+
+
+def runner_up(chosen: CandidateFit | None, cands: list[CandidateFit]) -> dict | None:
+    """The best other candidate that also explains the mismatch (ΔBIC > DELTA_BIC_MIN), with the
+    BIC gap to the chosen one, the evidence ratio exp(gap/2) (BIC ≈ −2·ln marginal likelihood:
+    the Bayes factor of the chosen over it), ``ambiguous`` (gap < AMBIGUOUS_BIC_GAP: the data
+    do not tell the two apart) and ``not_told_apart``: every rival within that gap.  None when there is no chosen effect or no rival."""
+    if chosen is None:
+        return None
+    rivals = [c for c in cands if c is not chosen and c.explains and c.delta_bic > DELTA_BIC_MIN]
+    if not rivals:
+        return None
+    r = max(rivals, key=lambda c: c.delta_bic)
+    gap = float(chosen.delta_bic - r.delta_bic)
+    return {"name": r.name, "bic_gap": gap, "evidence_ratio": float(math.exp(min(gap, 1400.0) / 2.0)),
+            "ambiguous": bool(gap < AMBIGUOUS_BIC_GAP),
+            "parameters": {k: float(v) for k, v in r.params.items()},
+            "not_told_apart": [c.name for c in sorted(rivals, key=lambda c: -c.delta_bic)
+                               if chosen.delta_bic - c.delta_bic < AMBIGUOUS_BIC_GAP]}

@@ -65,8 +65,19 @@ HORDIJK_C1, HORDIJK_C2 = 3.0, 6.93
 _EPS0_FT, _EPS0_E = 1e-6, 30e-6  # MC2010 §5.1.11.1 reference strain rates, 1/s
 
 
-def softening_curve(shape: str, ft: float, GF: float, sigma1_ratio: float = 0.2):
-    """(wc, φ) with φ(u) = σ/ft as a function of u = w/wc (vectorised), for the named shape."""
+def _hordijk_area(c1: float, c2: float) -> float:
+    """∫₀¹ φ(u) du of Hordijk's curve with constants c1, c2 (1/5.136 for 3, 6.93), Simpson."""
+    u = np.linspace(0.0, 1.0, 4001)
+    f = np.clip((1 + (c1 * u) ** 3) * np.exp(-c2 * u) - u * (1 + c1**3) * np.exp(-c2), 0.0, None)
+    h = u[1] - u[0]
+    return float(h / 3 * (f[0] + f[-1] + 4 * f[1:-1:2].sum() + 2 * f[2:-1:2].sum()))
+
+
+def softening_curve(shape: str, ft: float, GF: float, sigma1_ratio: float = 0.2,
+                    hordijk_c: tuple[float, float] = (HORDIJK_C1, HORDIJK_C2)):
+    """(wc, φ) with φ(u) = σ/ft as a function of u = w/wc (vectorised), for the named shape.
+    ``hordijk_c``: Hordijk's constants (c1, c2); other than (3, 6.93) wc is set so that the area
+    stays GF (wc = GF/(ft·∫φ du))."""
     if shape == "linear":
         return 2.0 * GF / ft, lambda u: np.clip(1.0 - u, 0.0, 1.0)
     if shape == "bilinear":
@@ -83,8 +94,10 @@ def softening_curve(shape: str, ft: float, GF: float, sigma1_ratio: float = 0.2)
             return np.where(u <= u1, a, np.clip(b, 0.0, None))
         return wc, phi
     if shape == "hordijk":
-        wc = 5.136 * GF / ft
-        c1, c2 = HORDIJK_C1, HORDIJK_C2
+        c1, c2 = float(hordijk_c[0]), float(hordijk_c[1])
+        if not (c1 > 0 and c2 > 0):
+            raise ValueError(f"Hordijk constants must be positive, got {hordijk_c!r}")
+        wc = 5.136 * GF / ft if (c1, c2) == (HORDIJK_C1, HORDIJK_C2) else GF / (ft * _hordijk_area(c1, c2))
 
         def phi(u):
             u = np.clip(np.asarray(u, float), 0.0, 1.0)
@@ -172,9 +185,11 @@ class HingeSimulator:
                "rate_effect", "softening", "compliance")
 
     def __init__(self, n_layers: int = 50, n_steps: int = 160, softening: str | None = None,
-                 hinge_width_rel: float | None = None):
+                 hinge_width_rel: float | None = None,
+                 hordijk_c: tuple[float, float] = (HORDIJK_C1, HORDIJK_C2)):
         self.n_layers, self.n_steps = int(n_layers), int(n_steps)
         self.softening, self.hinge_width_rel = softening, hinge_width_rel
+        self.hordijk_c = (float(hordijk_c[0]), float(hordijk_c[1]))
         self.cost = 0.02
         self.calls = 0
 
@@ -220,7 +235,7 @@ class HingeSimulator:
         if notch > 0:
             frac = np.clip((notch - (y - 0.5 * dy)) / dy, 0.0, 1.0)
             A = A * (1.0 - frac)
-        wc, _ = softening_curve(shape, 1.0, GF, r)  # wc for ft = 1 Pa; scale by 1/ft below
+        wc, _ = softening_curve(shape, 1.0, GF, r, self.hordijk_c)  # wc for ft = 1 Pa; scale by 1/ft below
         wcv = np.where(ftv > 0, wc / np.maximum(ftv, 1e-30), np.inf)
         lam = np.where(ftv > 0, ftv * s / (Ev * wcv), 0.0)
         return _Section(y, A, Ev, ftv, wcv, lam, notch)
@@ -242,7 +257,7 @@ class HingeSimulator:
         L, a = inp.span_m, inp.shear_span_m
         ax = min(a, 0.5 * L - abs(x_c))  # lever of the reaction at the crack section
         lever = ax - mu * 0.5 * d
-        _, phi = softening_curve(shape, 1.0, 1.0, r)
+        _, phi = softening_curve(shape, 1.0, 1.0, r, self.hordijk_c)
         # inversion tables D(u) = u + λ·φ(u) per distinct λ
         u_tab = np.concatenate([np.linspace(0.0, 1.0, 801), [1.5, 10.0, 1e6]])
         lam_u, lam_idx = np.unique(np.round(sec.lam, 12), return_inverse=True)

@@ -15,11 +15,20 @@ Tolerance of each regime = the record's noise (records.estimate_noise, floored a
 peak) combined with the normal specimen-to-specimen variation of a batch:
   * peak load and curve shape: 5.7 % of the peak — ASTM C78/C78M, Precision: single-operator
     coefficient of variation of the modulus of rupture 5.7 %;
-  * stiffness (slope of 20–45 % of the peak): 5 % (assumed within-batch scatter of E; the
-    slope's own standard error added);
+  * stiffness (slope of 20–45 % of the peak, Deming regression): 5 % (assumed within-batch
+    scatter of E; the slope's own standard error added, inflated for correlated noise); the
+    crosshead's also TAU_COMPLIANCE = 10 % of the normal machine compliance (assumed
+    test-to-test seating scatter; more when the references' compliances scatter more);
   * displacement at peak: 10 % (assumed);
   * crack position: 0.1·depth (a crack zigzags around aggregates of about that size); the
     baseline's crack may lie anywhere in the constant-moment zone (equal moment there).
+Each tolerance also carries a MODEL-ERROR allowance (:class:`Allowance`): the baseline is not the
+simulator that made the record (another DEM, a lab), so its curve shape differs even for a normal
+specimen.  Without references the allowances are stated defaults (peak 4 %, stiffness 4 %,
+displacement at peak 8 %, pre-peak curve 3 % of the peak, post-peak curve 8 % of the peak, crack
+height 15 % of the depth); with reference (companion) records they are measured on them after
+calibration, beyond the normal specimen scatter (:func:`Allowance.from_references`, floored at
+1/1/3/1/3/5 %).  Tolerance = √(noise² + specimen² + allowance²).
 Severity = |mismatch| / tolerance; a regime is flagged at severity >= FLAG (= 2).
 """
 from __future__ import annotations
@@ -30,25 +39,105 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from dem.flexure_analysis import flexural_strength
-from dem.records import estimate_noise, seating_toe
+from dem.records import effective_sample_size, estimate_noise, seating_toe
 
 from .simulator import SimCurve
 
 __all__ = ["Aligned", "align", "Comparison", "compare", "Mismatch", "locate", "FLAG",
-           "TAU_PEAK", "TAU_STIFFNESS", "TAU_PEAK_DISPLACEMENT", "CRACK_SIGMA_REL", "REGIMES"]
+           "TAU_PEAK", "TAU_STIFFNESS", "TAU_PEAK_DISPLACEMENT", "CRACK_SIGMA_REL", "REGIMES", "Allowance"]
 
 FLAG = 2.0
 TAU_PEAK = 0.057  # ASTM C78/C78M precision statement, single-operator CoV
 TAU_STIFFNESS = 0.05
 TAU_PEAK_DISPLACEMENT = 0.10
+#: test-to-test scatter of the machine + seating compliance, relative (assumed: seating on the
+#: supports and under the noses is redone every test): it adds δk/k = TAU_COMPLIANCE·C0·k to the
+#: crosshead stiffness tolerance, not to the net (yoke) one
+TAU_COMPLIANCE = 0.10
 CRACK_SIGMA_REL = 0.10
 N_GRID = 240
 N_GRID_DEFL = 60
 PEAK_WEIGHT = 12
 N_POST = 200
+#: post-peak samples above 5 % of the peak a record needs for its final crack height to be compared
+MIN_POST_SAMPLES = 5
 REGIMES = ("initial_stiffness", "initial_stiffness_net", "pre_peak", "peak", "peak_displacement", "post_peak",
            "crack_position",
            "crack_outside_middle_third", "crack_height")
+
+
+@dataclass
+class Allowance:
+    """Model-error allowance of the baseline, relative: ``peak`` (of the peak load), ``stiffness``
+    (of the initial slope, crosshead and net), ``peak_displacement``, ``pre_peak`` and
+    ``post_peak`` (rms load residual / peak load).  ``source``: "default" or where it came from."""
+
+    peak: float = 0.04
+    stiffness: float = 0.04
+    peak_displacement: float = 0.08
+    pre_peak: float = 0.03
+    post_peak: float = 0.08
+    crack_height: float = 0.15  # of the depth
+    source: str = "default"
+
+    KEYS = ("peak", "stiffness", "peak_displacement", "pre_peak", "post_peak", "crack_height")
+
+    #: floors of the allowance when it is measured on references (a few references cannot show
+    #: a model error below what their own scatter hides)
+    FLOORS = {"peak": 0.01, "stiffness": 0.01, "peak_displacement": 0.03, "pre_peak": 0.01, "post_peak": 0.03,
+              "crack_height": 0.05}
+
+    @classmethod
+    def from_references(cls, comparisons: list["Comparison"], aligned: list["Aligned"]) -> "Allowance":
+        """Per regime: max(floor, √(rms² − specimen²)), rms = √(n/(n−1))·rms over the references
+        of the calibrated baseline's relative mismatch (they took part in the calibration, hence
+        the small-sample inflation; n = 1 gives 2×), specimen = the normal specimen scatter that
+        every tolerance already carries (TAU_*).  No references: the stated defaults."""
+        n = len(comparisons)
+        if n == 0:
+            return cls()
+        vals: dict[str, list[float]] = {k: [] for k in cls.KEYS}
+        for c, al in zip(comparisons, aligned):
+            m = c.metrics
+            pk = al.peak_N
+            vals["peak"].append(m["peak_error_percent"] / 100.0)
+            for k in ("stiffness_error_percent", "net_stiffness_error_percent"):
+                if m.get(k) is not None and math.isfinite(m[k]):
+                    vals["stiffness"].append(m[k] / 100.0)
+            if m.get("peak_displacement_error_percent") is not None:
+                vals["peak_displacement"].append(m["peak_displacement_error_percent"] / 100.0)
+            r = c.residual[: c.n_crosshead]
+            pre = r[al.masks["pre_peak"]]
+            if len(pre):
+                vals["pre_peak"].append(float(np.sqrt(np.mean(pre ** 2))) / pk)
+            if len(c.post_residual):
+                vals["post_peak"].append(float(np.sqrt(np.mean(c.post_residual ** 2))) / pk)
+            if m.get("crack_height_error_mm") is not None:
+                vals["crack_height"].append(m["crack_height_error_mm"] * 1e-3 / al.depth_m)
+        infl = math.sqrt(n / (n - 1)) if n > 1 else 2.0
+        # what the references show is specimen scatter (already in every tolerance) plus model
+        # error: the allowance is the part beyond the specimen scatter, in quadrature
+        spec = {"peak": TAU_PEAK, "stiffness": TAU_STIFFNESS, "peak_displacement": TAU_PEAK_DISPLACEMENT,
+                "pre_peak": TAU_PEAK, "post_peak": TAU_PEAK, "crack_height": 1.5 * CRACK_SIGMA_REL}
+        out = {}
+        for k in cls.KEYS:
+            v = np.asarray(vals[k], float)
+            if v.size:
+                rms = infl * float(np.sqrt(np.mean(v * v)))
+                est = math.sqrt(max(0.0, rms * rms - spec[k] ** 2))
+            else:
+                est = getattr(cls, k)
+            out[k] = max(cls.FLOORS[k], est)
+        return cls(**out, source=f"measured on {n} reference record(s)")
+
+    def at_least(self, other: "Allowance", why: str) -> "Allowance":
+        """Element-wise max with ``other`` (e.g. the defaults for a geometry the references do
+        not share)."""
+        return Allowance(**{k: max(getattr(self, k), getattr(other, k)) for k in self.KEYS},
+                         source=f"{self.source}; {why}")
+
+    def to_dict(self) -> dict:
+        return {**{k: getattr(self, k) for k in self.KEYS}, "source": self.source}
 
 
 @dataclass(eq=False)
@@ -78,6 +167,9 @@ class Aligned:
     x_half_m: float = float("nan")  # where the load first falls below half the peak (post-peak)
     post_x_m: np.ndarray | None = None  # post-peak samples (not interpolated: a drop is one step)
     post_load_N: np.ndarray | None = None
+    allowance: Allowance = field(default_factory=Allowance)
+    normal_compliance_m_per_N: float = 0.0  # the lab's normal compliance in the baseline
+    compliance_rel_sd: float = 0.0  # its test-to-test scatter, relative (TAU_COMPLIANCE at least)
 
     @property
     def masks(self) -> dict[str, np.ndarray]:
@@ -179,20 +271,49 @@ def _half_drop(x, P):
     return float(x[j + below[0]]) if below.size else float(x[-1])
 
 
+def _channel_noise(v) -> float:
+    """White-noise σ of a sampled channel (records.estimate_noise on the sample index: inside a
+    load band the test is close to linear in time, so the index is as good a clock as any)."""
+    v = np.asarray(v, float)
+    if len(v) < 9:
+        return 0.0
+    try:
+        return estimate_noise(np.arange(len(v), dtype=float), v)
+    except ValueError:
+        return 0.0
+
+
 def _band_slope(x, P, pk, lo=BAND[0], hi=BAND[1]):
+    """Slope dP/dx of the straight part (load band lo..hi of the peak, rising branch) and its
+    standard error.  Both channels are noisy, so ordinary least squares of P on x would be biased
+    low by the displacement noise (regression dilution); Deming regression (errors in both
+    variables, error-variance ratio δ = σ_P²/σ_x² from each channel's own noise estimate) is
+    not.  With noise-free displacements (a simulation) it is ordinary least squares."""
     ipk = int(np.argmax(P))
     sel = np.zeros(len(P), bool)
     sel[: ipk + 1] = True
     sel &= (P >= lo * pk) & (P <= hi * pk)
     if sel.sum() < 4:
         return float("nan"), float("nan")
-    A = np.column_stack([x[sel], np.ones(sel.sum())])
-    coef, res, *_ = np.linalg.lstsq(A, P[sel], rcond=None)
+    xs, ps = np.asarray(x, float)[sel], np.asarray(P, float)[sel]
+    A = np.column_stack([xs, np.ones(sel.sum())])
+    coef, res, *_ = np.linalg.lstsq(A, ps, rcond=None)
     k = float(coef[0])
-    r = P[sel] - A @ coef
+    sx_noise = _channel_noise(xs)
+    if sx_noise > 0 and sel.sum() >= 9:
+        sp_noise = _channel_noise(ps)
+        dx, dp = xs - xs.mean(), ps - ps.mean()
+        sxx, spp, sxp = float(dx @ dx), float(dp @ dp), float(dx @ dp)
+        if sxp > 0:
+            dl = (sp_noise / sx_noise) ** 2
+            k = (spp - dl * sxx + math.sqrt((spp - dl * sxx) ** 2 + 4 * dl * sxp * sxp)) / (2 * sxp)
+    r = ps - (k * xs + (ps.mean() - k * xs.mean()))
     s2 = float(np.dot(r, r) / max(1, sel.sum() - 2))
-    sx = float(np.sum((x[sel] - x[sel].mean()) ** 2))
-    return k, math.sqrt(s2 / sx) if sx > 0 else float("nan")
+    sx = float(np.sum((xs - xs.mean()) ** 2))
+    # correlated noise (a load cell's filter, drift) carries fewer independent samples than n:
+    # the standard error grows by √(n/n_eff), n_eff the AR(1) effective size of the residuals
+    infl = math.sqrt(len(r) / effective_sample_size(r)) if len(r) >= 3 else 1.0
+    return k, infl * math.sqrt(s2 / sx) if sx > 0 else float("nan")
 
 
 @dataclass(eq=False)
@@ -261,6 +382,7 @@ def compare(al: Aligned, sim: SimCurve) -> Comparison:
         "stiffness_error_percent": 100.0 * (k_mod - k_rec) / k_rec if np.isfinite(k_rec) and np.isfinite(k_mod) else None,
         "peak_displacement_error_percent": 100.0 * (xs[jm] - al.x_peak_m) / al.x_peak_m if al.x_peak_m > 0 else None,
         "stiffness_rel_se": sk_rec / k_rec if np.isfinite(k_rec) else None,
+        "record_stiffness_N_per_m": float(k_rec) if np.isfinite(k_rec) else None,
         "model_peak_N": pk_m, "record_peak_N": al.peak_N,
         "model_crack_x_mm": 1e3 * sim.crack_x_m,
     }
@@ -279,7 +401,10 @@ def compare(al: Aligned, sim: SimCurve) -> Comparison:
         dist = 0.0 if lo <= xr <= hi else min(abs(xr - lo), abs(xr - hi))
         met["crack_position_error_mm"] = 1e3 * dist
         chi2 = (dist / (CRACK_SIGMA_REL * al.depth_m)) ** 2
-        if al.crack_height_m is not None and sim.crack_height_m is not None:
+        if (al.crack_height_m is not None and sim.crack_height_m is not None and al.post_x_m is not None
+                and int(np.sum(al.post_load_N > 0.05 * al.peak_N)) >= MIN_POST_SAMPLES):
+            # (after a brittle drop with no softening branch recorded, the final crack height says
+            # where the test was stopped, not how the crack grew: not compared)
             # model crack height at the record's last displacement
             h = float(np.interp(xh_m + (float(al.crosshead_m[-1]) - al.x_half_m), xs, sim.crack_height_m))
             met["crack_height_error_mm"] = 1e3 * (h - al.crack_height_m)
@@ -306,8 +431,10 @@ def locate(al: Aligned, cmp: Comparison) -> list[Mismatch]:
     out: list[Mismatch] = []
     m = cmp.metrics
     pk = al.peak_N
+    aw = al.allowance
     r = cmp.residual[: cmp.n_crosshead]
-    tol_curve = math.hypot(al.noise_N, TAU_PEAK * pk)
+    tol_curve = {"pre_peak": math.sqrt(al.noise_N ** 2 + (TAU_PEAK * pk) ** 2 + (aw.pre_peak * pk) ** 2),
+                 "post_peak": math.sqrt(al.noise_N ** 2 + (TAU_PEAK * pk) ** 2 + (aw.post_peak * pk) ** 2)}
     # initial stiffness (crosshead, and net deflection when present)
     for key, se_key, regime in (("stiffness_error_percent", "stiffness_rel_se", "initial_stiffness"),
                                 ("net_stiffness_error_percent", "net_stiffness_rel_se", "initial_stiffness_net")):
@@ -315,7 +442,11 @@ def locate(al: Aligned, cmp: Comparison) -> list[Mismatch]:
         if v is None:
             continue
         se = m.get(se_key) or 0.0
-        sev = abs(v / 100.0) / math.hypot(TAU_STIFFNESS, se if np.isfinite(se) else 0.0)
+        tc = 0.0
+        if regime == "initial_stiffness" and m.get("record_stiffness_N_per_m"):
+            tc = max(TAU_COMPLIANCE, al.compliance_rel_sd) * al.normal_compliance_m_per_N * m["record_stiffness_N_per_m"]
+        sev = abs(v / 100.0) / math.sqrt(TAU_STIFFNESS ** 2 + aw.stiffness ** 2 + tc ** 2
+                                         + (se if np.isfinite(se) else 0.0) ** 2)
         out.append(Mismatch(regime, float(sev), float(v), "%",
                             note=f"model − record stiffness, {BAND[0]:.0%}–{BAND[1]:.0%} of peak"))
     masks = al.masks
@@ -326,11 +457,12 @@ def locate(al: Aligned, cmp: Comparison) -> list[Mismatch]:
         if len(rr) >= 3:
             rms = float(np.sqrt(np.mean(rr * rr)))
             i = int(np.argmax(np.abs(rr)))
-            out.append(Mismatch(regime, rms / tol_curve, rms, "N", note=f"rms residual{how}; worst at "
+            out.append(Mismatch(regime, rms / tol_curve[regime], rms, "N", note=f"rms residual{how}; worst at "
                                 f"{1e3 * xx[i]:.3f} mm displacement ({rr[i]:+.0f} N)"))
     pe = m["peak_error_percent"] / 100.0
-    sev_p = abs(pe) / math.hypot(al.noise_N / pk, TAU_PEAK)
-    sev_x = abs((m.get("peak_displacement_error_percent") or 0.0) / 100.0) / TAU_PEAK_DISPLACEMENT
+    sev_p = abs(pe) / math.sqrt((al.noise_N / pk) ** 2 + TAU_PEAK ** 2 + aw.peak ** 2)
+    sev_x = abs((m.get("peak_displacement_error_percent") or 0.0) / 100.0) / math.hypot(TAU_PEAK_DISPLACEMENT,
+                                                                                        aw.peak_displacement)
     out.append(Mismatch("peak", float(sev_p), float(m["peak_error_percent"]), "%",
                         note=f"model − record peak load {m['peak_error_percent']:+.1f} %"))
     out.append(Mismatch("peak_displacement", float(sev_x), float(m.get("peak_displacement_error_percent") or 0.0), "%",
@@ -349,7 +481,8 @@ def locate(al: Aligned, cmp: Comparison) -> list[Mismatch]:
                 note=f"ASTM C78: {sr.formula}; {sr.note}"))
         if m.get("crack_height_error_mm") is not None:
             v = m["crack_height_error_mm"]
-            out.append(Mismatch("crack_height", float(abs(v) * 1e-3 / (1.5 * CRACK_SIGMA_REL * al.depth_m)), float(v), "mm",
+            tol_h = al.depth_m * math.hypot(1.5 * CRACK_SIGMA_REL, aw.crack_height)
+            out.append(Mismatch("crack_height", float(abs(v) * 1e-3 / tol_h), float(v), "mm",
                                 x_mm=1e3 * al.crack_x_m, note="model − record crack height at the end of the record"))
     for mm in out:
         mm.flagged = bool(mm.severity >= FLAG)

@@ -86,6 +86,11 @@ class Effect:
     def quick_fit(self, ctx) -> dict[str, float] | None:
         return None
 
+    def prior_penalty(self, params: dict[str, Any]) -> float:
+        """−2·ln of the prior density of the parameters relative to its mode (0 = flat prior
+        inside the bounds); added to the candidate's BIC."""
+        return 0.0
+
     def n_observed_params(self, inp: SimInput, rec) -> int:
         """Parameters taken from the observation (count in the model-selection penalty)."""
         return len(self.fixed(inp, rec))

@@ -2,8 +2,13 @@
 depth a at position x.  The crack forms there when that section's capacity, for its moment, is
 the lowest (a flaw in the shear span must be deeper to win).  Lowers the peak, adds a little
 local compliance, and puts the crack where the flaw is — possibly outside the middle third.
-Refit: depth fitted; x from the record's main crack (cracks.csv), else searched too."""
+Refit: depth fitted; x from the record's main crack (cracks.csv), else searched too.  The
+objective is flat below the depth at which the flawed section starts to govern (the crack stays
+where it was), so quick_fit scans the depth on a grid first (QUICK_GRID simulator calls) and the
+bounded search starts from the best of them."""
 from __future__ import annotations
+
+import numpy as np
 
 from .base import Effect, Param, main_crack_x
 
@@ -22,3 +27,22 @@ class Flaw(Effect):
     def fixed(self, inp, rec):
         x = main_crack_x(rec)
         return {} if x is None else {"x_m": x}
+
+    QUICK_GRID = 8
+
+    def quick_fit(self, ctx):
+        """Best depth of a grid 0.04..0.5·depth (x fixed from the record, or mid-span)."""
+        ps = self.params(ctx.base_input, ctx.record)
+        fixed = self.fixed(ctx.base_input, ctx.record)
+        x = fixed.get("x_m", 0.0)
+        best = None
+        for a in np.linspace(0.04, 0.5, self.QUICK_GRID) * ctx.base_input.depth_m:
+            p = {"depth_m": float(a), "x_m": x}
+            c = ctx.comparison(self, p)
+            rss = float(np.dot(c.residual, c.residual)) + c.crack_chi2 * 0.0
+            if best is None or rss < best[0]:
+                best = (rss, p)
+        out = {"depth_m": best[1]["depth_m"]}
+        if len(ps) > 1:
+            out["x_m"] = x
+        return out

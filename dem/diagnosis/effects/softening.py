@@ -14,5 +14,5 @@ class Softening(Effect):
 
     def params(self, inp, rec):
         r0 = float(inp.material.get("sigma1_ratio", 0.2))
-        return [Param("GF_factor", 0.3, 3.5, 1.0, "-", log=True, doc="factor on the fracture energy"),
+        return [Param("GF_factor", 0.2, 3.5, 1.0, "-", log=True, doc="factor on the fracture energy"),
                 Param("sigma1_ratio", 0.05, 0.5, min(max(r0, 0.05), 0.5), "-", doc="bilinear kink stress / ft")]

@@ -24,8 +24,10 @@ position, middle third), refit every candidate missing effect (compliance, rolle
 strength_scatter, flaw, surface_damage, rate_effect, self_weight, softening) and name the one
 that explains it (BIC on an effective sample size), or 'none' / 'unexplained'."""
 
-#: simulator name -> factory; 'dem' is added by the lead once dem/flexure.py exists
-SIMULATORS = {"hinge": "dem.diagnosis.hinge:HingeSimulator"}
+#: simulator name -> factory ("module:Class"): the analytic cohesive-hinge surrogate (fast) and the
+#: CPM DEM of the flexure test (dem.flexure, the calibrated particle model)
+SIMULATORS = {"hinge": "dem.diagnosis.hinge:HingeSimulator",
+              "dem": "dem.diagnosis.dem_simulator:DemSimulator"}
 
 
 class _Bad(Exception):

@@ -23,7 +23,8 @@ Setup (SI inside, mm at the edges):
 
 Measurements, every ``record_every`` steps: total load P (sum of the noses' reactions),
 crosshead displacement, net mid-span deflection at mid-depth relative to the points above the
-supports (ASTM C1609 yoke), the change of length of the bottom face over the constant-moment
+supports (ASTM C1609 yoke), the same at the load lines (``load_point_deflection_m``: the crosshead
+without the bearings' local indentation), the change of length of the bottom face over the constant-moment
 zone (crack-mouth opening gauge), energies, the largest κ/ε0; damage snapshots of every bond.
 
 Results: :class:`FlexureResult` (with ASTM C78 strength by :mod:`dem.flexure_analysis`, main
@@ -69,6 +70,7 @@ class FlexureConfig:
     support_diameter_mm: float = 30.0
     nose_diameter_mm: float = 30.0
     friction: float = 0.3  # steel on concrete, sphere-cylinder contacts
+    support_friction: list | None = None  # (left, right) friction of the supports; None: ``friction``
     contact_stiffness_factor: float = 1.0  # kn = factor · π · young · r (a bond of length r)
     support_spin: str = "pin-roller"  # "pin-roller" | "free" (both roll) | "locked" (both restrained)
     glued_zone_mm: float = 20.0
@@ -80,6 +82,7 @@ class FlexureConfig:
     gravity: bool = False
     stop_fraction: float = 0.3  # stop once the load fell below this fraction of the peak ...
     stop_after_peak_ratio: float = 1.5  # ... and the crosshead passed this multiple of its peak value
+    min_peak_N: float = 0.0  # ... and the peak exceeded this (an early contact-chatter peak is no failure)
     max_crosshead_mm: float = 1.0
     max_steps: int = 400_000
     record_every: int = 25
@@ -109,6 +112,12 @@ class FlexureConfig:
             raise FlexureError(f"flexure config: dim must be '3d' or '2d', got {self.dim!r}")
         if not (0 <= self.friction <= 2):
             raise FlexureError(f"flexure config: friction must be in [0, 2], got {self.friction!r}")
+        if self.support_friction is not None:
+            sf = list(self.support_friction)
+            if len(sf) != 2 or not all(isinstance(v, (int, float)) and 0 <= v <= 2 for v in sf):
+                raise FlexureError(f"flexure config: support_friction must be two numbers in [0, 2] (left, right), "
+                                   f"got {self.support_friction!r}")
+            self.support_friction = [float(v) for v in sf]
         if not (0 < self.stop_fraction < 1):
             raise FlexureError(f"flexure config: stop_fraction must be in (0, 1), got {self.stop_fraction!r}")
         if not (0 <= self.damping < 1):
@@ -251,7 +260,7 @@ def _near(pos, x, z, hx, hz):
 
 # ------------------------------------------------------------------------------------------ the run
 def run_flexure(positions, radii, params: CpmParams | None = None, config: FlexureConfig | None = None,
-                box=None, progress: bool | None = None) -> FlexureResult:
+                box=None, progress: bool | None = None, bond_setup=None) -> FlexureResult:
     """Simulate a flexure test to failure.
 
     Parameters
@@ -261,6 +270,12 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     config : :class:`FlexureConfig`.
     box : ``(lo, hi)`` corners of the beam [m] (default: the spheres' bounding box).
     progress : progress bar on stderr (default: when stderr is a terminal); log lines always.
+    bond_setup : optional ``bond_setup(sim, geom)`` called once after the bonds formed and before
+        the first step, to set per-bond strength (:meth:`dem.solver.Simulation.set_bond_strength`,
+        ``set_bond_damage``); ``geom`` holds per-bond arrays in bond order: ``contact_x_m`` (from
+        mid-span), ``contact_y_m`` (from the front face y = lo), ``contact_z_m`` (from the bottom
+        face), ``x1_m``, ``x2_m`` (the two sphere centres' x from mid-span), and the beam's
+        ``length_m``, ``width_m``, ``depth_m``, ``span_m``, ``mean_radius_m``.
     """
     from dem.solver import Simulation  # numba compile only when a run is asked for
 
@@ -314,9 +329,10 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
         kt = params.ktkn * kn
         rows, cands = [], []
         margin = cfg.max_crosshead_mm * 1e-3 + 2.0 * float(irad.max())
-        for x in x_sup:
+        mu_sup = cfg.support_friction if cfg.support_friction is not None else [cfg.friction] * 2
+        for x, mu_s in zip(x_sup, mu_sup):
             zc = _touching_axis_z(ipos, irad, x, Rs, top=False)
-            rows.append([x, zc, Rs, 0.0, 0.0, 0.0, kn, kt, cfg.friction])
+            rows.append([x, zc, Rs, 0.0, 0.0, 0.0, kn, kt, mu_s])
         for x in x_nose:
             zc = _touching_axis_z(ipos, irad, x, Rn, top=True)
             rows.append([x, zc, Rn, 0.0, 0.0, 0.0, kn, kt, cfg.friction])
@@ -336,16 +352,19 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     hz = max(1.5 * rbar, 0.08 * D)
     g_mid = _near(ipos, xm, zmid, 1.5 * rbar, hz)
     g_sup = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in x_sup]
+    g_lp = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in x_nose]  # the beam at the load lines
     half_gauge = max(ls / 2, D / 2)
     bottom = ipos[:, 2] - irad < zbot + 0.5 * rbar
     g_cl = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm - half_gauge)) < 1.5 * rbar))[0]
     g_cr = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm + half_gauge)) < 1.5 * rbar))[0]
     for name, g in (("mid-span yoke", g_mid), ("left support yoke", g_sup[0]), ("right support yoke", g_sup[1]),
-                    ("left bottom gauge", g_cl), ("right bottom gauge", g_cr)):
+                    ("left bottom gauge", g_cl), ("right bottom gauge", g_cr),
+                    *(("load-point gauge", g) for g in g_lp)):
         if g.size == 0:
             raise FlexureError(f"no sphere found for the {name} point; the beam is too coarse for the gauges")
     z_mid0 = ipos[g_mid, 2].mean()
     z_sup0 = [ipos[g, 2].mean() for g in g_sup]
+    z_lp0 = [ipos[g, 2].mean() for g in g_lp]
     gauge0 = ipos[g_cr, 0].mean() - ipos[g_cl, 0].mean()
 
     # bond geometry for crack maps (initial contact points)
@@ -358,10 +377,15 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     bz = cp0[:, 2] - zbot
     in_span = np.abs(bx) <= span / 2
     eps0 = params.eps0
+    if bond_setup is not None:
+        bond_setup(sim, dict(contact_x_m=bx, contact_y_m=cp0[:, 1] - lo[1], contact_z_m=bz,
+                             x1_m=pos0[bp[:, 0], 0] - xm, x2_m=pos0[bp[:, 1], 0] - xm, length_m=float(L),
+                             width_m=float(B), depth_m=float(D), span_m=span, mean_radius_m=rbar))
 
     # ---- stepping
     dt = sim.dt
-    rec = {k: [] for k in ("time_s", "load_N", "crosshead_m", "deflection_m", "cmod_m", "support_N",
+    rec = {k: [] for k in ("time_s", "load_N", "crosshead_m", "deflection_m", "load_point_deflection_m",
+                           "cmod_m", "support_N",
                            "kappa_max_rel", "kinetic_J", "elastic_J", "damage_J", "plastic_J", "damping_J",
                            "external_J")}
     snaps_t, snaps_k, snaps_x = [], [], []
@@ -400,7 +424,11 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             P = float(sim.force[lod, 2].sum())  # the beam pushes the load layer up
             Rsum = float(-sim.force[sup, 2].sum())
             u = z_lod0 - float(ipos[lod, 2].mean())
-        defl = -(ipos[g_mid, 2].mean() - z_mid0) + 0.5 * sum(ipos[g, 2].mean() - z0 for g, z0 in zip(g_sup, z_sup0))
+        sup_z = 0.5 * sum(ipos[g, 2].mean() - z0 for g, z0 in zip(g_sup, z_sup0))
+        defl = -(ipos[g_mid, 2].mean() - z_mid0) + sup_z
+        # the beam's own deflection at the load lines (mid-depth, relative to the supports): the
+        # crosshead without the bearings' local indentation
+        lpd = -sum(ipos[g, 2].mean() - z0 for g, z0 in zip(g_lp, z_lp0)) / len(g_lp) + sup_z
         cmod = (ipos[g_cr, 0].mean() - ipos[g_cl, 0].mean()) - gauge0
         kap = sim.bonds.kappa
         kmax = float(kap.max()) / eps0 if kap.size else 0.0
@@ -415,6 +443,7 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             b = int(np.argmax(kap))
             state["first"] = (float(bx[b]), float(bz[b] / D))
         for k, val in (("time_s", sim.time), ("load_N", P), ("crosshead_m", u), ("deflection_m", defl),
+                       ("load_point_deflection_m", lpd),
                        ("cmod_m", cmod), ("support_N", Rsum), ("kappa_max_rel", kmax),
                        ("kinetic_J", en["kinetic"]), ("elastic_J", en["elastic"]), ("damage_J", en["damage"]),
                        ("plastic_J", en["plastic"]), ("damping_J", en["damping"]),
@@ -428,7 +457,8 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             snaps_x.append(sim.positions.astype(np.float32))
         # stop after the peak once the load has dropped; a drop with no bond past crack onset is
         # only believed after three times the peak's crosshead travel (contact chatter recovers)
-        dropped = peak[0] > 0 and P < cfg.stop_fraction * peak[0] and u > cfg.stop_after_peak_ratio * peak[1]
+        dropped = (peak[0] > max(0.0, cfg.min_peak_N) and P < cfg.stop_fraction * peak[0]
+                   and u > cfg.stop_after_peak_ratio * peak[1])
         if (dropped and (kmax >= 1.0 or u > 3.0 * peak[1])) or u > cfg.max_crosshead_mm * 1e-3:
             done = True
         now = time.perf_counter()

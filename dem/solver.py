@@ -50,6 +50,12 @@ the same statements for two bonds interleaved (generated from :func:`_contact_pa
 would save another ~10 % but changes round-off (the reference beam's peak moves by 0.11 %),
 so it is not used.
 
+Per-bond strength (heterogeneity, flaws, pre-damage): :meth:`Simulation.set_bond_strength` gives
+each bond a factor on ε0 (and εf) and one on the cohesion c0, :meth:`Simulation.set_bond_damage`
+an initial damage; the kernels read the factors only once some were set (``use_f``), so a run
+without them passes the material's scalars to the law and gives the same bits as before (reference beam peak
+20,210.087145820296 N and 10,901 steps before and after).
+
 Public API: :class:`Simulation`; errors :class:`SolverError`, :class:`TimeStepError`.
 """
 from __future__ import annotations
@@ -86,10 +92,13 @@ def pwave_time_step(radii, young, density) -> float:
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _contact_pass(ci, cj, pos, vel, angvel, rad, dt,
                   L0, refpd, area, nrm, eps_t, eps_tpl, eps_npl, eps_n, sig_n, kappa, omega,
-                  w_n, w_pl, out, cohesive, active,
+                  w_n, w_pl, out, cohesive, active, use_f, f_eps0, f_c0,
                   E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft):
     """Geometry + CPM law + force row of every contact ``c`` (spheres ci[c], cj[c]); each
-    iteration writes only its own rows, so the pass is race-free."""
+    iteration writes only its own rows, so the pass is race-free.  ``f_eps0[c]`` multiplies the
+    contact's ε0 and εf, ``f_c0[c]`` its cohesion c0 (per-bond strength), read only when ``use_f``
+    (without factors the law gets the material's scalars, as before; factors of exactly 1 give
+    the same bits either way, x·1.0 = x in IEEE arithmetic)."""
     for c in prange(ci.shape[0]):
         i = ci[c]
         j = cj[c]
@@ -182,9 +191,18 @@ def _contact_pass(ci, cj, pos, vel, angvel, rad, dt,
         eps_t[c, 1] = e1
         eps_t[c, 2] = e2
         en = (refpd[c] - pd) * inv_l0
+        if use_f:  # per-bond strength (Simulation.set_bond_strength); a loop invariant
+            fe = f_eps0[c]
+            c0_c = c0 * f_c0[c]
+            eps0_c = eps0 * fe
+            epsf_c = epsf * fe
+        else:
+            c0_c = c0
+            eps0_c = eps0
+            epsf_c = epsf
         r = _cpm._cpm_law(en, e0, e1, e2, eps_tpl[c, 0], eps_tpl[c, 1], eps_tpl[c, 2], eps_npl[c],
                           kappa[c], omega[c], cohesive[c],
-                          E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
+                          E, G, tan_phi, c0_c, eps0_c, epsf_c, eps_soft, rel_kn_soft)
         sn = r[0]
         a = area[c]
         # bookkeeping: work of the normal force (trapezoid) and plastic shear dissipation
@@ -221,7 +239,7 @@ def _contact_pass(ci, cj, pos, vel, angvel, rad, dt,
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _bond_pass2(ci, cj, pos, vel, angvel, rad, dt,
                 L0, refpd, area, nrm, eps_t, eps_tpl, eps_npl, eps_n, sig_n, kappa, omega,
-                w_n, w_pl, out, cohesive, active,
+                w_n, w_pl, out, cohesive, active, use_f, f_eps0, f_c0,
                 E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft):
     """:func:`_contact_pass` for cohesive bonds only (always active), two bonds per iteration
     with their statements interleaved (the same operations, so bit-identical): the loop body is
@@ -360,8 +378,26 @@ def _bond_pass2(ci, cj, pos, vel, angvel, rad, dt,
         eps_t[c_b, 2] = e2_b
         en_a = (refpd[c_a] - pd_a) * inv_l0_a
         en_b = (refpd[c_b] - pd_b) * inv_l0_b
-        r_a = _cpm._cpm_law(en_a, e0_a, e1_a, e2_a, eps_tpl[c_a, 0], eps_tpl[c_a, 1], eps_tpl[c_a, 2], eps_npl[c_a], kappa[c_a], omega[c_a], cohesive[c_a], E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
-        r_b = _cpm._cpm_law(en_b, e0_b, e1_b, e2_b, eps_tpl[c_b, 0], eps_tpl[c_b, 1], eps_tpl[c_b, 2], eps_npl[c_b], kappa[c_b], omega[c_b], cohesive[c_b], E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
+        if use_f:
+            fe_a = f_eps0[c_a]
+            c0_c_a = c0 * f_c0[c_a]
+            eps0_c_a = eps0 * fe_a
+            epsf_c_a = epsf * fe_a
+        else:
+            c0_c_a = c0
+            eps0_c_a = eps0
+            epsf_c_a = epsf
+        if use_f:
+            fe_b = f_eps0[c_b]
+            c0_c_b = c0 * f_c0[c_b]
+            eps0_c_b = eps0 * fe_b
+            epsf_c_b = epsf * fe_b
+        else:
+            c0_c_b = c0
+            eps0_c_b = eps0
+            epsf_c_b = epsf
+        r_a = _cpm._cpm_law(en_a, e0_a, e1_a, e2_a, eps_tpl[c_a, 0], eps_tpl[c_a, 1], eps_tpl[c_a, 2], eps_npl[c_a], kappa[c_a], omega[c_a], cohesive[c_a], E, G, tan_phi, c0_c_a, eps0_c_a, epsf_c_a, eps_soft, rel_kn_soft)
+        r_b = _cpm._cpm_law(en_b, e0_b, e1_b, e2_b, eps_tpl[c_b, 0], eps_tpl[c_b, 1], eps_tpl[c_b, 2], eps_npl[c_b], kappa[c_b], omega[c_b], cohesive[c_b], E, G, tan_phi, c0_c_b, eps0_c_b, epsf_c_b, eps_soft, rel_kn_soft)
         sn_a = r_a[0]
         sn_b = r_b[0]
         a_a = area[c_a]
@@ -413,7 +449,6 @@ def _bond_pass2(ci, cj, pos, vel, angvel, rad, dt,
         out[c_a, 7] = r2_a - 0.5 * pd_a
         out[c_b, 7] = r2_b - 0.5 * pd_b
 
-
 @numba.njit(cache=True, error_model="numpy")
 def _sign(x):
     if x > 0.0:
@@ -428,9 +463,9 @@ def _run_steps(n_steps, step0, dt, damping, gravity,
                pos, vel, angvel, rad, inv_m, inv_i, mass, inertia, force, torque, ext_force, ext_torque,
                blocked, group_of, g_period, g_start, g_t, g_v, g_nt, g_dir,
                bi, bj, b_L0, b_refpd, b_area, b_nrm, b_et, b_etpl, b_enpl, b_en, b_sn, b_kappa, b_omega,
-               b_wn, b_wpl, b_out, b_coh, b_act, b_ptr, b_idx,
+               b_wn, b_wpl, b_out, b_coh, b_act, b_usef, b_fe, b_fc, b_ptr, b_idx,
                ci, cj, c_L0, c_refpd, c_area, c_nrm, c_et, c_etpl, c_enpl, c_en, c_sn, c_kappa, c_omega,
-               c_wn, c_wpl, c_out, c_coh, c_act, c_ptr, c_idx,
+               c_wn, c_wpl, c_out, c_coh, c_act, c_usef, c_fe, c_fc, c_ptr, c_idx,
                pos_ref, skin_half2, disp2, w_damp, w_ext,
                E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft,
                cy_tab, cy_kind, cy_inertia, cy_dir, cy_pt, cy_pv, cy_ptr, cy_idx, cy_shear, cy_out, cy_travel,
@@ -454,18 +489,18 @@ def _run_steps(n_steps, step0, dt, damping, gravity,
         if nb > 1:  # bonds are all cohesive: the two-at-a-time kernel, the odd one after it
             _bond_pass2(bi, bj, pos, vel, angvel, rad, dt,
                         b_L0, b_refpd, b_area, b_nrm, b_et, b_etpl, b_enpl, b_en, b_sn, b_kappa, b_omega,
-                        b_wn, b_wpl, b_out, b_coh, b_act,
+                        b_wn, b_wpl, b_out, b_coh, b_act, b_usef, b_fe, b_fc,
                         E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
         if nb % 2 == 1:
             k0 = nb - 1
             _contact_pass(bi[k0:], bj[k0:], pos, vel, angvel, rad, dt,
                           b_L0[k0:], b_refpd[k0:], b_area[k0:], b_nrm[k0:], b_et[k0:], b_etpl[k0:], b_enpl[k0:],
                           b_en[k0:], b_sn[k0:], b_kappa[k0:], b_omega[k0:], b_wn[k0:], b_wpl[k0:], b_out[k0:],
-                          b_coh[k0:], b_act[k0:], E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
+                          b_coh[k0:], b_act[k0:], b_usef, b_fe[k0:], b_fc[k0:], E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
         if nc > 0:
             _contact_pass(ci, cj, pos, vel, angvel, rad, dt,
                          c_L0, c_refpd, c_area, c_nrm, c_et, c_etpl, c_enpl, c_en, c_sn, c_kappa, c_omega,
-                         c_wn, c_wpl, c_out, c_coh, c_act,
+                         c_wn, c_wpl, c_out, c_coh, c_act, c_usef, c_fe, c_fc,
                          E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
         # ---- spheres: gather (fixed order) + NewtonIntegrator
         for s in prange(ns):
@@ -598,7 +633,7 @@ def _run_steps(n_steps, step0, dt, damping, gravity,
 _BOND_PASS2_HEAD = '''@numba.njit(cache=True, parallel=True, error_model="numpy")
 def _bond_pass2(ci, cj, pos, vel, angvel, rad, dt,
                 L0, refpd, area, nrm, eps_t, eps_tpl, eps_npl, eps_n, sig_n, kappa, omega,
-                w_n, w_pl, out, cohesive, active,
+                w_n, w_pl, out, cohesive, active, use_f, f_eps0, f_c0,
                 E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft):
     """:func:`_contact_pass` for cohesive bonds only (always active), two bonds per iteration
     with their statements interleaved (the same operations, so bit-identical): the loop body is
@@ -676,6 +711,10 @@ class _ContactSet:
         self.out = np.zeros((m, 8))
         self.cohesive = np.full(m, cohesive, dtype=np.bool_)
         self.active = np.full(m, 1 if cohesive else 0, dtype=np.int8)
+        # per-contact strength factors on (ε0, εf) and c0 (Simulation.set_bond_strength); 1 = the material's
+        self.f_eps0 = np.ones(m)
+        self.f_c0 = np.ones(m)
+        self.use_f = False  # True once factors were set: the kernels read them
         # CSR: sphere -> entries 2*c + side (side 0: sphere is i, 1: sphere is j)
         sph = np.concatenate([self.i, self.j])
         ent = np.concatenate([2 * np.arange(m, dtype=np.int64), 2 * np.arange(m, dtype=np.int64) + 1])
@@ -690,7 +729,7 @@ class _ContactSet:
     def args(self):
         return (self.i, self.j, self.L0, self.refpd, self.area, self.nrm, self.eps_t, self.eps_tpl,
                 self.eps_npl, self.eps_n, self.sig_n, self.kappa, self.omega, self.w_n, self.w_pl,
-                self.out, self.cohesive, self.active, self.ptr, self.idx)
+                self.out, self.cohesive, self.active, self.use_f, self.f_eps0, self.f_c0, self.ptr, self.idx)
 
     _STATE = ("L0", "refpd", "nrm", "eps_t", "eps_tpl", "eps_npl", "eps_n", "sig_n", "kappa", "omega",
               "w_n", "w_pl", "out", "active")
@@ -842,6 +881,79 @@ class Simulation:
         self.pos_ref = self.pos.copy()
         self.disp2 = np.zeros(self.n)
         self.n_verlet_builds += 1
+
+    # ---------------------------------------------------------------- per-bond strength
+    def set_bond_strength(self, eps0_factor=None, sigma_t_factor=None):
+        """Per-bond strength multipliers, in the order of :attr:`bond_pairs` (set after the bonds
+        formed, before or between runs).
+
+        eps0_factor : (n_bonds,) factor f on the bond's crack-onset strain: the bond uses f·ε0 and
+            f·εf (εf = relDuctility·ε0), so its normal peak stress is f·E·ε0 and its damage
+            ω(κ) = 1 − (fε0/κ)·exp(−(κ − fε0)/(fεf)) is the material's law in κ/f; None = all 1.
+        sigma_t_factor : (n_bonds,) factor on the cohesion c0 (YADE's sigmaT); None = all 1.
+
+        Factors must be finite and > 0.  Factors of exactly 1 reproduce the plain run bit for bit.
+        Non-cohesive contacts always use the material's values.  Returns self.
+        """
+        nb = self.n_bonds
+        new = {}
+        for name, val, attr in (("eps0_factor", eps0_factor, "f_eps0"), ("sigma_t_factor", sigma_t_factor, "f_c0")):
+            if val is None:
+                new[attr] = np.ones(nb)
+                continue
+            f = np.asarray(val, dtype=np.float64)
+            if f.ndim == 0:
+                f = np.full(nb, float(f))
+            if f.shape != (nb,):
+                raise SolverError(f"set_bond_strength: {name} must have shape ({nb},) (one per bond), got {f.shape}")
+            bad = ~(np.isfinite(f) & (f > 0))
+            if np.any(bad):
+                k = int(np.nonzero(bad)[0][0])
+                raise SolverError(f"set_bond_strength: {name}[{k}] = {f[k]!r}; factors must be finite and > 0")
+            new[attr] = f
+        for attr, f in new.items():
+            getattr(self.bonds, attr)[:] = f
+        self.bonds.use_f = eps0_factor is not None or sigma_t_factor is not None
+        return self
+
+    @property
+    def bond_strength(self) -> dict:
+        """Copies of the per-bond factors: ``eps0_factor``, ``sigma_t_factor`` (n_bonds,)."""
+        return dict(eps0_factor=self.bonds.f_eps0.copy(), sigma_t_factor=self.bonds.f_c0.copy())
+
+    def set_bond_damage(self, omega):
+        """Pre-damage bonds: set each bond's history κ so that ω(κ) = ``omega`` (n_bonds,) in [0, 1)
+        with the bond's own (f·ε0, f·εf); a pre-damaged bond carries (1 − ω)·E in tension (its
+        compression is intact, as in CPM) and its remaining strength is the softening branch from
+        κ on.  ω = 0 leaves a bond untouched.  Call after :meth:`set_bond_strength`.  Returns self."""
+        nb = self.n_bonds
+        w = np.asarray(omega, dtype=np.float64)
+        if w.ndim == 0:
+            w = np.full(nb, float(w))
+        if w.shape != (nb,):
+            raise SolverError(f"set_bond_damage: omega must have shape ({nb},), got {w.shape}")
+        bad = ~(np.isfinite(w) & (w >= 0) & (w < 1))
+        if np.any(bad):
+            k = int(np.nonzero(bad)[0][0])
+            raise SolverError(f"set_bond_damage: omega[{k}] = {w[k]!r}; must be in [0, 1)")
+        b = self.bonds
+        e0 = self.params.eps0 * b.f_eps0
+        ef = self.params.eps_f * b.f_eps0
+        sel = w > 0
+        # ω(κ) rises monotonically from 0 at κ = ε0 to 1: bisection on log κ
+        lo = np.log(e0)
+        hi = np.log(e0 * (1.0 + 200.0 * self.params.rel_ductility))
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            k = np.exp(mid)
+            om = 1.0 - (e0 / k) * np.exp(-(k - e0) / ef)
+            up = om > w
+            hi = np.where(up, mid, hi)
+            lo = np.where(up, lo, mid)
+        kap = np.exp(0.5 * (lo + hi))
+        b.kappa[sel] = np.maximum(b.kappa[sel], kap[sel])
+        b.omega[sel] = 1.0 - (e0[sel] / b.kappa[sel]) * np.exp(-(b.kappa[sel] - e0[sel]) / ef[sel])
+        return self
 
     # ---------------------------------------------------------------- rigid cylinders
     def _clear_cylinders(self):
@@ -1103,7 +1215,7 @@ class Simulation:
         return dict(omega=b.omega.copy(), kappa=b.kappa.copy(), eps_n=b.eps_n.copy(), sigma_n=b.sig_n.copy(),
                     sigma_t=sig_t, normal=b.nrm.copy(), contact_point=cp, L0=b.L0.copy(), area=b.area.copy(),
                     kn=b.area * p.young / b.L0, ks=b.area * p.shear_modulus / b.L0,
-                    residual_strength=_cpm.residual_strength(p, b.kappa, b.omega, b.cohesive),
+                    residual_strength=_cpm.residual_strength(p, b.kappa / b.f_eps0, b.omega, b.cohesive),  # κ/(fε0)
                     active=b.active.astype(bool))
 
     def energies(self) -> dict:

@@ -295,12 +295,15 @@ def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
     b.omega[:] = [1.0 - P.eps0 / k * math.exp(-(k - P.eps0) / (P.rel_ductility * P.eps0)) if k > P.eps0 else 0.0
                   for k in b.kappa]
     names = ("L0", "refpd", "area", "nrm", "eps_t", "eps_tpl", "eps_npl", "eps_n", "sig_n", "kappa", "omega",
-             "w_n", "w_pl", "out", "cohesive", "active")
+             "w_n", "w_pl", "out", "cohesive", "active", "f_eps0", "f_c0")
+    b.f_eps0[:] = rng.uniform(0.5, 1.5, nb)  # per-bond strength factors are honoured by both kernels
+    b.f_c0[:] = rng.uniform(0.5, 1.5, nb)
     mats = (P.young, P.shear_modulus, P.tan_phi, P.sigma_t, P.eps0, P.eps_f, P.eps_soft, P.rel_kn_soft)
     m = nb - nb % 2
     for kernel in (_contact_pass, _bond_pass2):
         st = {k: getattr(b, k).copy() for k in names}
-        kernel(b.i, b.j, sim.pos, sim.vel, sim.angvel, sim.rad, sim.dt, *[st[k] for k in names], *mats)
+        kernel(b.i, b.j, sim.pos, sim.vel, sim.angvel, sim.rad, sim.dt, *[st[k] for k in names[:-2]], True,
+               st["f_eps0"], st["f_c0"], *mats)
         if kernel is _contact_pass:
             ref = st
     for k in names:
@@ -328,3 +331,132 @@ def test_contact_whose_spheres_flew_apart_is_dropped_not_fatal():
     sim._rebuild_verlet()
     assert sim.n_contacts_dropped == 1
     sim.run(5)
+
+
+# ---------------------------------------------------------------------------- per-bond strength
+def _pulled_pairs(factors, v=0.02, steps=3000, sigma_t_factor=None):
+    """Independent two-sphere bonds along x (far apart in y), each pulled at speed v; per-bond
+    factors on ε0.  Three pairs: bonds 0-1 go through the two-bond kernel, bond 2 through the
+    single-contact pass.  Returns the bond index of each pair and per-step (d, σN, ω) rows."""
+    L0 = 2.02 * R
+    pos = []
+    for k in range(len(factors)):
+        pos += [[0.0, 10 * R * k, 0.0], [L0, 10 * R * k, 0.0]]
+    sim = Simulation(pos, R, P, damping=0.2)
+    pairs = [tuple(p) for p in sim.bond_pairs]
+    assert len(pairs) == len(factors)
+    bond_of = [pairs.index((2 * k, 2 * k + 1)) for k in range(len(factors))]
+    f = np.empty(len(factors))
+    f[bond_of] = factors
+    fs = None
+    if sigma_t_factor is not None:
+        fs = np.empty(len(factors))
+        fs[bond_of] = sigma_t_factor
+    sim.set_bond_strength(f, fs)
+    sim.add_group(PrescribedGroup([2 * k for k in range(len(factors))], (1, 0, 0), [0.0], [0.0], dofs="xyz"))
+    sim.add_group(PrescribedGroup([2 * k + 1 for k in range(len(factors))], (1, 0, 0), [0.0], [v], dofs="xyz",
+                                  update_every=1))
+    rows = []
+    prev = {"x": sim.positions.copy()}
+
+    def cb(s):
+        bs = s.bond_state()
+        x = prev["x"]
+        d = [float(np.linalg.norm(x[2 * k + 1] - x[2 * k])) for k in range(len(factors))]
+        rows.append((d, bs["sigma_n"][bond_of].copy(), bs["omega"][bond_of].copy()))
+        prev["x"] = s.positions.copy()
+    sim.run(steps, callback=cb, every=1)
+    return sim, bond_of, rows, L0
+
+
+def test_bond_strength_factor_scales_peak_and_damage_law():
+    """A bond with ε0 factor f peaks at f·E·ε0·A and follows the damage law in κ/(f ε0), checked
+    against the closed form ω = 1 − (fε0/κ) exp(−(κ − fε0)/(f εf)) at every step, in both
+    contact kernels (the pair with f = 1 is the plain law)."""
+    factors = [0.6, 1.0, 1.7]
+    sim, bond_of, rows, L0 = _pulled_pairs(factors)
+    A = math.pi * R * R
+    for k, f in enumerate(factors):
+        pk = P.__class__(**{**P.as_dict(), "eps0": f * P.eps0})  # the material a factor-f bond should see
+        kappa = 0.0
+        smax = 0.0
+        for d, sn, w in rows:
+            e = (d[k] - L0) / L0
+            kappa = max(kappa, e)
+            we = omega_analytic(kappa, pk)
+            assert w[k] == pytest.approx(we, rel=1e-9, abs=1e-13)
+            assert sn[k] == pytest.approx((1 - (we if e > 0 else 0.0)) * P.young * e, rel=1e-9, abs=1e-3)
+            smax = max(smax, sn[k])
+        assert kappa > 5 * f * P.eps0  # well into softening
+        # the peak of (1 - ω(κ)) E κ is E·fε0 at κ = fε0; sampled every step of Δε = v dt / L0
+        de = 0.02 * sim.dt / L0
+        assert smax * A == pytest.approx(f * P.young * P.eps0 * A, rel=2 * de / (f * P.eps0) + 1e-9)
+    # peaks in proportion to the factors
+    assert max(r[1][0] for r in rows) / max(r[1][1] for r in rows) == pytest.approx(0.6, rel=2e-3)
+
+
+def test_bond_cohesion_factor_scales_shear_yield():
+    """Sheared bonds (rotations blocked) yield at |σT| = f_c·c0 − σN·tanφ (Mohr–Coulomb with the
+    bond's own cohesion; ω = 0 throughout, σN from the small geometric stretch)."""
+    L0 = 2.02 * R
+    fcs = [0.5, 1.0, 1.5]
+    pos = []
+    for k in range(3):
+        pos += [[0.0, 0.0, 10 * R * k], [L0, 0.0, 10 * R * k]]
+    sim = Simulation(pos, R, P, damping=0.2)
+    pairs = [tuple(p) for p in sim.bond_pairs]
+    bond_of = [pairs.index((2 * k, 2 * k + 1)) for k in range(3)]
+    fc = np.empty(3)
+    fc[bond_of] = fcs
+    sim.set_bond_strength(None, fc)
+    sim.blocked[:] |= np.int8(8 | 16 | 32)
+    sim.add_group(PrescribedGroup([0, 2, 4], (0, 1, 0), [0.0], [0.0], dofs="xyz"))
+    sim.add_group(PrescribedGroup([1, 3, 5], (0, 1, 0), [0.0], [0.01], dofs="xyz", update_every=1))
+    # shear strain to yield c0·1.5/G = 8.75e-4 -> u = 8.9 µm; run to 3× that
+    n = int(3 * 1.5 * P.sigma_t / P.shear_modulus * L0 / (0.01 * sim.dt))
+    sim.run(n)
+    bs = sim.bond_state()
+    st = np.linalg.norm(bs["sigma_t"], axis=1)
+    for k, f in enumerate(fcs):
+        b = bond_of[k]
+        assert bs["omega"][b] == 0.0
+        assert st[b] == pytest.approx(f * P.sigma_t - bs["sigma_n"][b] * P.tan_phi, rel=1e-6)
+
+
+def test_unit_bond_factors_are_bit_identical_and_bad_factors_refused():
+    """Factors of exactly 1 (set explicitly) give the same bits as a run without them; a factor
+    of the wrong shape or not > 0 is refused by name."""
+    pos, rad = lattice(6, 3, 3, jitter=0.12 * R, seed=5)
+
+    def run(set_ones):
+        sim = Simulation(pos, rad, P, threads=1)
+        if set_ones:
+            sim.set_bond_strength(np.ones(sim.n_bonds), np.ones(sim.n_bonds))
+        top = np.nonzero(pos[:, 0] > pos[:, 0].max() - R)[0]
+        bot = np.nonzero(pos[:, 0] < pos[:, 0].min() + R)[0]
+        sim.add_group(PrescribedGroup(bot, (1, 0, 0), [0.0], [0.0], dofs="xyz"))
+        sim.add_group(PrescribedGroup(top, (1, 0, 0), [0.0], [0.05], dofs="xyz", update_every=1))
+        sim.run(2500)
+        return sim
+    a, b = run(False), run(True)
+    assert a.bond_state()["kappa"].max() > 3 * P.eps0  # the run cracked
+    for name in ("pos", "vel", "angvel"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    np.testing.assert_array_equal(a.bonds.omega, b.bonds.omega)
+    with pytest.raises(SolverError, match="eps0_factor"):
+        a.set_bond_strength(np.ones(a.n_bonds - 1))
+    with pytest.raises(SolverError, match=r"sigma_t_factor\[0\]"):
+        a.set_bond_strength(None, np.zeros(a.n_bonds))
+
+
+def test_pre_damaged_bond_gets_the_history_of_its_damage():
+    """set_bond_damage(ω): the bond's κ is set so that ω(κ) = ω with the bond's own ε0 factor
+    (closed form of the damage law); ω outside [0, 1) is refused.  (What ω does to σN is the CPM
+    law's, checked by test_two_sphere_tension_unload_reload_to_failure.)"""
+    sim = Simulation([[0, 0, 0], [2.02 * R, 0, 0]], R, P)
+    sim.set_bond_strength([0.8])
+    sim.set_bond_damage([0.4])
+    pk = P.__class__(**{**P.as_dict(), "eps0": 0.8 * P.eps0})
+    assert omega_analytic(sim.bonds.kappa[0], pk) == pytest.approx(0.4, rel=1e-9)
+    with pytest.raises(SolverError, match="omega"):
+        sim.set_bond_damage([1.0])

@@ -1,0 +1,63 @@
+# Diagnosis (issue 7) of every flexure test record under data/records/ (one folder each, with
+# record.yaml + curve.csv [+ cracks.csv]; globbed when the workflow is parsed): which missing
+# physics explains where record and simulation differ.  results/diagnosis/{record}.json + .png.
+#
+# config (all optional):
+#   diagnosis:
+#     simulator: hinge        # hinge (fast surrogate, default) | dem (the DEM flexure run)
+#     records_dir: data/records
+#     budget: 40              # simulator calls per candidate refit
+#     radius_mm: 5.0          # DEM sphere radius (simulator: dem)
+#     references: {}          # record -> [companion record names taken as normal]
+#     effects: null           # list of candidate names (default: all the simulator supports)
+
+DIAG = config.get("diagnosis", {}) or {}
+DIAG_RECORDS = repo_path(DIAG.get("records_dir", "data/records"))
+
+
+def diagnosis_records():
+    """Record folders under the records dir (those with a record.yaml), by name."""
+    return sorted(os.path.basename(os.path.dirname(p))
+                  for p in _glob.glob(os.path.join(DIAG_RECORDS, "*", "record.yaml")))
+
+
+def diagnosis_outputs():
+    return expand(f"{RESULTS}/diagnosis/{{record}}.{{ext}}", record=diagnosis_records(), ext=["json", "png"])
+
+
+def _diagnosis_record_files(wc):
+    names = [wc.record] + list((DIAG.get("references") or {}).get(wc.record, []))
+    files = []
+    for n in names:
+        d = os.path.join(DIAG_RECORDS, n)
+        files += [os.path.join(d, f) for f in ("record.yaml", "curve.csv", "cracks.csv")
+                  if os.path.exists(os.path.join(d, f))]
+    return files
+
+
+rule diagnosis:
+    input:
+        record=_diagnosis_record_files,
+        code=package_code("dem", ["records.py", "mixdesign.py", "flexure.py", "flexure_analysis.py", "solver.py",
+                                  "cpm.py", "cylinder.py", "packing.py", "calibration.py"])
+        + package_code("dem/diagnosis") + package_code("dem/diagnosis/effects") + package_code("stageio"),
+    output:
+        json=f"{RESULTS}/diagnosis/{{record}}.json",
+        png=report(f"{RESULTS}/diagnosis/{{record}}.png", category="Diagnosis"),
+    wildcard_constraints:
+        record=r"[^/]+",
+    params:
+        record_dir=lambda wc: os.path.join(DIAG_RECORDS, wc.record),
+        references=lambda wc: [os.path.join(DIAG_RECORDS, n) for n in (DIAG.get("references") or {}).get(wc.record, [])],
+        simulator=DIAG.get("simulator", "hinge"),
+        budget=int(DIAG.get("budget", 40)),
+        radius_mm=float(DIAG.get("radius_mm", 5.0)),
+        effects=DIAG.get("effects"),
+        cache_dir=f"{RESULTS}/diagnosis/packings",
+    threads: 2
+    resources:
+        mem_mb=2000,
+    log:
+        f"{RESULTS}/logs/diagnosis_{{record}}.log",
+    script:
+        "../scripts/run_diagnosis.py"

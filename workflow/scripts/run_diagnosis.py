@@ -1,0 +1,36 @@
+"""Snakemake wrapper: diagnose one flexure record — what ``python -m dem diagnose RECORD
+--simulator S --plot PNG --out JSON`` does (science in dem.diagnosis.core.diagnose)."""
+import sys
+
+sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+import _log  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = _log.setup(sm)
+p = sm.params
+
+
+def make_simulator(name):
+    if name == "hinge":
+        from dem.diagnosis.hinge import HingeSimulator
+        return HingeSimulator()
+    if name == "dem":
+        from dem.diagnosis.dem_simulator import DemSimulator
+        return DemSimulator(radius_mm=p.radius_mm, cache_dir=p.cache_dir, threads=sm.threads)
+    raise ValueError(f"config diagnosis.simulator: expected 'hinge' or 'dem', got {name!r}")
+
+
+try:
+    from dem.diagnosis.core import diagnose
+    from dem.diagnosis.report import plot_diagnosis, write_json
+
+    sim = make_simulator(p.simulator)
+    d = diagnose(p.record_dir, sim, references=list(p.references), budget=int(p.budget),
+                 candidates=list(p.effects) if p.effects else None)
+except ValueError as exc:  # RecordError and bad settings: one line, nothing written
+    log.error("diagnosis of %s failed: %s", p.record_dir, exc)
+    sys.exit(2)
+plot_diagnosis(d, sm.output.png)
+write_json(d, sm.output.json)  # last: the JSON's presence means the stage is complete
+log.info("diagnosis %s (%s): effect %s, rmse %.0f N -> %.0f N, %d simulator calls", sm.wildcards.record,
+         p.simulator, d.effect, d.fit_before["rmse_N"], d.fit_after["rmse_N"], d.simulator_calls)

@@ -107,11 +107,14 @@ def test_cli_malformed_record_exit_2_names_file(batch_dir, tmp_path, capsys):
     assert not png.exists()
 
 
-def test_cli_dem_simulator_not_available(batch_dir, capsys):
+def test_cli_unknown_simulator_exit_2(batch_dir, capsys):
+    # (the DEM simulator is wired now, and a DEM diagnosis is a benchmark-sized run: an unknown
+    # name checks the error path)
     from dem.cli_diagnose import main
     d, b, refs = batch_dir
-    rc = main([str(refs[0]), "--simulator", "dem"])
-    assert rc == 2 and "not available yet" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        main([str(refs[0]), "--simulator", "no_such_simulator"])
+    assert e.value.code == 2 and "no_such_simulator" in capsys.readouterr().err
 
 
 def test_allowance_from_references_rms_with_small_sample_inflation():
@@ -150,3 +153,35 @@ def test_runner_up_evidence_ratio():
     b.delta_bic = 20.0
     assert not runner_up(a, [a, b, c])["ambiguous"]
     assert runner_up(None, [a, b]) is None
+
+
+def _cand(name, k, dbic, after):
+    from dem.diagnosis.fit import CandidateFit
+    c = CandidateFit(name, "material", {}, {}, k, 0, 1.0, 10, 0.0, comparison=after, curve=None)
+    c.delta_bic = dbic
+    return c
+
+
+def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(monkeypatch):
+    """decide(): (1) a candidate that leaves every (marginal) flag where it was explains nothing;
+    (2) a prediction with no free parameter within AMBIGUOUS_BIC_GAP of a fitted best one is the
+    answer, outside that gap the better fit is."""
+    import dem.diagnosis.fit as F
+    from dem.diagnosis.locate import FLAG, Mismatch
+
+    def mm(**sev):
+        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
+
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(post_peak=2.7, peak=1.5)
+    base = _cand("baseline", 0, 0.0, before)
+    stays = _cand("surface_damage", 2, 40.0, mm(post_peak=2.2, peak=1.0))  # marginal flag not resolved
+    sw = _cand("self_weight", 0, 35.0, mm(post_peak=1.0, peak=1.2))
+    eff, chosen, _ = F.decide(before, base, [stays, sw], None)
+    assert not stays.explains and sw.explains and eff == "self_weight"
+    soft = _cand("softening", 2, 35.0 + F.AMBIGUOUS_BIC_GAP - 1.0, mm(post_peak=0.5, peak=0.5))
+    assert F.decide(before, base, [soft, sw], None)[0] == "self_weight"
+    soft.delta_bic = 35.0 + F.AMBIGUOUS_BIC_GAP + 1.0
+    assert F.decide(before, base, [soft, sw], None)[0] == "softening"
+    # nothing resolved by anyone: unexplained
+    assert F.decide(before, base, [stays], None)[0] == "unexplained"

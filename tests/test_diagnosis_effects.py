@@ -230,3 +230,52 @@ def test_strength_scatter_prior_is_lognormal_about_mc2010():
     assert e.prior_penalty({"cov": e.COV_PRIOR * math.exp(0.5)}) == pytest.approx(1.0)
     assert e.prior_penalty({"cov": e.COV_PRIOR * math.exp(1.0)}) == pytest.approx(4.0)
     assert fx.get("flaw").prior_penalty({"depth_m": 0.02}) == 0.0  # flat prior inside the bounds
+
+
+def test_self_weight_post_peak_reaches_zero_load_not_truncated(sim):
+    """A slender beam whose own weight moment is a good part of its capacity: after the peak the
+    weight alone carries the crack on, the machine cannot pull, the record reads zero load while
+    the crosshead keeps going (the curve must not stop at the peak).  Independent value: before
+    the peak the elastic slope is the beam's without the weight (the test is zeroed with it in
+    place), and the far post-peak of the baseline minus the weight's constant share 2·M_sw/a
+    is negative, so the load there is exactly 0."""
+    inp = beam(length_m=1.2, span_m=1.2, load_span_m=0.4, depth_m=0.1)
+    rho = 2400.0
+    inp_sw = fx.get("self_weight").apply(inp, {"density_kg_m3": rho})
+    b0, b1 = sim.simulate(inp), sim.simulate(inp_sw)
+    j1 = int(np.argmax(b1.load_N))
+    assert b1.crosshead_m[-1] > 2.0 * b1.crosshead_m[j1]  # the softening branch is there
+    assert np.all(b1.load_N >= 0.0)
+    w = rho * 9.80665 * inp.width_m * inp.depth_m
+    dP = 2 * float(self_weight_moment(inp, 0.0, rho)) / inp.shear_span_m
+    assert dP == pytest.approx(2 * w * 1.2**2 / 8 / inp.shear_span_m)
+    tail0 = float(b0.load_N[-1])
+    assert tail0 - dP < 0 and b1.load_N[-1] == 0.0
+    assert k0(b1) == pytest.approx(k0(b0), rel=0.02)
+
+
+def test_strength_scatter_outside_zone_penalty():
+    """A weakest-link crack outside the constant-moment zone needs ft(x)/ft_mean <= m·(1 + cov·z_n)
+    (m the moment ratio there): penalty z² − z_n² with z that standard-normal deviate — computed
+    here with scipy.stats from the numbers, 0 inside the zone, huge for a near-zero scatter
+    (then the crack's place is a flaw's signature, not scatter's)."""
+    from scipy.stats import norm
+    S = fx.get("strength_scatter")
+    assert S.outside_penalty(0.2, 1.0, 3.0) == 0.0
+    zn = norm.ppf(0.625 / 3.25)
+    z = (0.7 * (1 + 0.2 * zn) - 1) / 0.2
+    assert S.outside_penalty(0.2, 0.7, 3.0) == pytest.approx(z * z - zn * zn, rel=1e-9)
+    assert S.outside_penalty(0.01, 0.7, 3.0) > 500.0
+    # more scatter makes a far crack less unlikely
+    assert S.outside_penalty(0.4, 0.7, 3.0) < S.outside_penalty(0.2, 0.7, 3.0)
+    # fixed(): the record's crack at x outside the middle third gives m = (L/2 − |x|)/a
+    inp = beam()
+
+    class _R:
+        class cracks:
+            x_mm = np.array([-130.0])
+            height_mm = None
+    f = S.fixed(inp, _R)
+    a = inp.shear_span_m
+    assert f["moment_ratio"] == pytest.approx((0.5 * inp.span_m - 0.130) / a)
+    assert S.prior_penalty({"cov": 0.18, **f}) > 0.0

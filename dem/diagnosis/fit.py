@@ -18,8 +18,11 @@ Decision (see :func:`decide`): ``none`` when the baseline is within tolerance in
 otherwise the best-scoring candidate that improves the BIC by more than DELTA_BIC_MIN = 10
 ("very strong" evidence on Kass & Raftery's 1995 scale, JASA 90:773) and explains the located
 mismatch (every clearly flagged regime, severity >= FLAG + 1, falls below max(FLAG, half of what
-it was); marginal ones do not get worse; no other regime becomes flagged beyond FLAG + 1);
-``unexplained`` when none does.  The runner-up (:func:`runner_up`) is reported with the evidence
+it was); marginal ones do not get worse; at least one flagged regime falls below FLAG — a
+candidate that leaves every flag where it was explains nothing; no other regime becomes flagged
+beyond FLAG + 1); among the accepted ones a candidate with no free parameter (k = 0: self_weight
+with the record's density) within AMBIGUOUS_BIC_GAP of the best is preferred (a prediction that
+could have failed and did not); ``unexplained`` when none is accepted.  The runner-up (:func:`runner_up`) is reported with the evidence
 ratio exp(ΔBIC/2); below a BIC gap of AMBIGUOUS_BIC_GAP = 6 the answer says the data do not tell
 the two apart.
 
@@ -308,6 +311,9 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
             # a marginal one (FLAG..FLAG+1) only must not get worse (by more than 0.5)
             fixed_all = all(after.get(m.regime, 0.0) <= max(FLAG, 0.5 * m.severity) if m.severity >= FLAG + 1.0
                             else after.get(m.regime, 0.0) <= m.severity + 0.5 for m in flagged)
+            # and it must resolve at least one of them (below FLAG): leaving every marginal flag
+            # where it was explains nothing
+            fixed_all = fixed_all and any(after.get(m.regime, 0.0) < FLAG for m in flagged)
             new_flags = [m for m in c.mismatch_after if m.flagged and m.regime not in {f.regime for f in flagged}
                          and m.severity > FLAG + 1.0]
             c.explains = bool(fixed_all and not new_flags)
@@ -316,6 +322,13 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
     ok = [c for c in cands if c.explains and c.delta_bic > DELTA_BIC_MIN]
     if ok:
         best = max(ok, key=lambda c: c.delta_bic)
+        # a prediction with no free parameter (self_weight with the record's density) that the
+        # data do not tell apart from the best fitted candidate is the answer: it risked being
+        # wrong and was not, where a fitted one could bend to the data (Popper; Jefferys & Berger
+        # 1992, "Ockham's razor and Bayesian analysis", Am. Sci. 80:64)
+        zero = [c for c in ok if c.k == 0 and best.delta_bic - c.delta_bic < AMBIGUOUS_BIC_GAP]
+        if zero and best.k > 0:
+            best = max(zero, key=lambda c: c.delta_bic)
         return best.name, best, f"ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g} and it explains the flagged regimes"
     if cands:
         b = max(cands, key=lambda c: c.delta_bic)

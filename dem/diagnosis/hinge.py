@@ -390,8 +390,15 @@ class HingeSimulator:
             if best is None or pk < best[0]:
                 best = (pk, xc, label, res)
         pk, xc, label, (eb, P, kap, M, dth, wb, top, N) = best
-        keep = P >= 0
-        P, dth, wb, top = P[keep], dth[keep], wb[keep], top[keep]
+        # the test starts (load and crosshead zeroed) with the self weight in place: the steps before
+        # the test load reaches zero are the weight's own; after the peak the machine cannot pull,
+        # so where the weight alone would carry the crack on (test load < 0) the record reads zero
+        # load while the crack keeps opening (the beam breaks under its own weight)
+        j0 = int(np.argmax(P >= 0)) if np.any(P >= 0) else len(P)
+        P, dth, wb, top = P[j0:], dth[j0:], wb[j0:], top[j0:]
+        if len(P):
+            jp = int(np.argmax(P))
+            P = np.concatenate([P[: jp + 1], np.maximum(P[jp + 1:], 0.0)])
         # elastic beam: loads P/2 at a; hogging moment Mh = F·d/2, F = μP/2, uniform over the span
         F1 = 0.5 * P
         Mh = mu * 0.5 * P * 0.5 * d

@@ -9,7 +9,9 @@ specimen only the weakest section's strength is seen, and a cov above ~0.4 stand
 zone more than for a scatter — but intact weak material, with no loss of stiffness, which is what
 tells it from a ``flaw`` (a notch: no tensile capacity, extra compliance).  A prior on cov
 (log-normal around MC2010's 0.18, :meth:`StrengthScatter.prior_penalty`) keeps a single deep
-weakness from being called scatter for free."""
+weakness from being called scatter for free, and a crack outside the constant-moment zone costs
+what a weakest link needs to be there (:meth:`StrengthScatter.outside_penalty`): a flaw puts the
+crack where the flaw is, a scatter only rarely far from the maximum moment."""
 from __future__ import annotations
 
 import math
@@ -28,16 +30,40 @@ class StrengthScatter(Effect):
 
     def prior_penalty(self, params):
         c = float(params.get("cov", self.COV_PRIOR))
-        if c <= self.COV_PRIOR:
-            return 0.0  # a small scatter is not a priori unlikely (only less detectable)
-        return (math.log(c / self.COV_PRIOR) / self.COV_PRIOR_LOG_SD) ** 2
+        pen = 0.0 if c <= self.COV_PRIOR else (math.log(c / self.COV_PRIOR) / self.COV_PRIOR_LOG_SD) ** 2
+        return pen + self.outside_penalty(c, float(params.get("moment_ratio", 1.0)), float(params.get("n_sections", 1.0)))
+
+    @staticmethod
+    def outside_penalty(cov: float, moment_ratio: float, n_sections: float) -> float:
+        """−2·ln of how much less likely a weakest-link crack is at a section whose moment is
+        ``moment_ratio`` (< 1: outside the constant-moment zone) of the maximum than inside the
+        zone.  With ft(x)/ft_mean ~ N(1, cov²) independent over sections of length ℓ, the crack
+        goes there only if that section is weaker than the zone's minimum by the moment ratio:
+        ft(x)/ft_mean ≤ m·(1 + cov·z_n) (z_n: Blom's expected minimum of the n zone sections), a
+        standard-normal deviate z = (m·(1 + cov·z_n) − 1)/cov; the penalty is z² − z_n² (0 at
+        m = 1, inside the zone).  A crack far outside the middle third needs a scatter so large
+        that it is no scatter: that is a flaw's signature, not strength_scatter's."""
+        if moment_ratio >= 1.0:
+            return 0.0
+        from ..hinge import expected_min_normal
+        zn = float(expected_min_normal(max(1.0, n_sections)))
+        c = max(float(cov), 1e-3)
+        z = (moment_ratio * (1.0 + c * zn) - 1.0) / c
+        return float(max(0.0, z * z - zn * zn)) if z < zn else 0.0
 
     def params(self, inp, rec):
         return [Param("cov", 0.0, 0.95, 0.1, "-", doc="coefficient of variation of the tensile strength")]
 
     def fixed(self, inp, rec):
+        """The record's crack position, the moment there over the maximum (1 inside the
+        constant-moment zone) and the zone's number of independent sections (Ls/ℓ)."""
         x = main_crack_x(rec)
-        return {} if x is None else {"x_m": x}
+        if x is None:
+            return {}
+        L, a, Ls = inp.span_m, inp.shear_span_m, inp.load_span_m
+        m = min(1.0, (0.5 * L - abs(x)) / a) if (Ls > 0 and abs(x) > 0.5 * Ls and a > 0) else 1.0
+        return {"x_m": x, "moment_ratio": max(float(m), 0.0),
+                "n_sections": max(1.0, Ls / self.CORR_LENGTH_M)}
 
     def n_observed_params(self, inp, rec):
         return 0  # the crack position inside the zone does not change the curve of this model

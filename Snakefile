@@ -18,6 +18,8 @@ include: "workflow/rules/packing.smk"
 include: "workflow/rules/audit.smk"
 include: "workflow/rules/flexure.smk"
 include: "workflow/rules/calibration.smk"
+include: "workflow/rules/mix.smk"
+include: "workflow/rules/diagnosis.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -31,4 +33,6 @@ rule all:
         prediction_outputs(),
         fitted_outputs(),
         [f"{RESULTS}/beams/leave_one_out.md"] if loo_outputs() else [],
+        mix_outputs(),
+        diagnosis_outputs(),
         f"{RESULTS}/report/report.html",

@@ -15,3 +15,8 @@ packing:
   radius_mm: 5.0
   dmin_mm: 4.75
   seeds: [1]
+mixes:                 # mix-design what-ifs (workflow/rules/mix.smk): one results/mix~NAME/ per row
+  table: data/mixes.csv
+  base: base            # the row the relations are anchored on (the seed's Table 1)
+  seeds: [1, 2]         # packing seeds of the base specimen's beam per mix
+  model: uniform

@@ -66,8 +66,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 def _simulator(name: str):
     spec = SIMULATORS.get(name)
     if spec is None:
-        raise _Bad(f"--simulator {name}: not available yet (the DEM flexure simulator is not wired into "
-                   f"the diagnosis; available: {', '.join(SIMULATORS)})")
+        raise _Bad(f"--simulator {name}: unknown simulator; available: {', '.join(SIMULATORS)}")
     import importlib
     mod, cls = spec.split(":")
     return getattr(importlib.import_module(mod), cls)()

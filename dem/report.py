@@ -19,8 +19,11 @@ Sections (each shown when its stage files are given, else marked "not given"):
    dimensions run with parameters calibrated on material tests; mean ± sample standard deviation
    over packing seeds), DEM *fitted* (parameters calibrated on the beam tests themselves), the
    paper's DEM, and each one's error against the recomputed R;
-6. the audit findings and the values the report used;
-7. provenance: config, versions, and every input stage file's parameters and input hashes.
+6. mix what-ifs (the ``mix_sweep`` stage of :mod:`dem.whatif`): the sweep's PNG (flexural strength
+   against w/c and against the gradation, ±1 s.d. band over packing seeds) and its table; "no mix
+   what-ifs" when none is given;
+7. the audit findings and the values the report used;
+8. provenance: config, versions, and every input stage file's parameters and input hashes.
 
 Which flexure run belongs to which specimen: a run whose file name carries the specimen's code as a
 token (``L1_seed3.h5``, ``pred_L2.h5``) belongs to it; otherwise a run whose beam has the
@@ -663,10 +666,38 @@ def _section_provenance(config, stage_files: list[tuple[str, Path]], extra_input
     return "".join(out)
 
 
+def _section_mixes(sweep: Path | None) -> str:
+    """Mix what-ifs: the sweep PNG (beside the sweep stage file) and its table."""
+    if sweep is None:
+        return '<p class="note">No mix what-ifs in this run (config key <code>mixes.table</code> not set).</p>'
+    from dem import whatif
+
+    try:
+        sw = whatif.read_sweep(sweep)
+    except (stageio.StageFileError, KeyError) as exc:
+        raise ReportError(f"{sweep}: not a readable mix sweep ({exc})") from None
+    rows = []
+    for r in sw["rows"]:
+        rows.append([r["mix"], _n(r["wc"], 3), _n(r.get("fm_fine"), 2), _n(r["fm_combined"], 2), _n(r["fc_target_MPa"], 2),
+                     _n(r["fc_model_MPa"], 2), _n(r["ft_split_MPa"], 3), _n(r["E_GPa"], 2), _n(r["GF_N_per_m"], 1),
+                     _n(r["volume_m3"], 3) + ("" if r["volume_ok"] else " (flagged)"),
+                     f"{_n(r['R_mean_MPa'], 3)} ± {_n(r['R_sd_MPa'], 3)} ({r['n_valid']}/{r['n']})",
+                     _n(r["R_similarity_MPa"], 3),
+                     f"{100 * r['R_change_vs_base']:+.2f} %" if _finite(r["R_change_vs_base"]) else "—"])
+    head = ["mix", "w/c", "FM fine", "FM combined", "fc target MPa", "fc model MPa", "ft,split MPa", "E GPa",
+            "GF N/m", "abs. volume m³", "R DEM MPa (mean ± s.d., valid/n)", "R similarity MPa", "change vs base"]
+    note = ('<p class="note">Each mix: targets from its w/c (Abrams, A calibrated on the base mix '
+            f'<code>{_e(sw["base"])}</code>) and fib MC2010, the calibrated CPM parameters scaled to them without a DEM '
+            'run (dem.whatif), the base specimen\'s beam over packing seeds. R DEM counts valid runs (a flexural '
+            'crack) only; R similarity = R_base·ft,split/ft,split,base, the CPM model\'s stress scaling. The '
+            'uniform sphere model does not see the gradation (same spheres for every sand).</p>')
+    return _img(figure_for(sweep, ".png"), "mix sweep") + _table(head, rows) + note
+
+
 # ------------------------------------------------------------------------------------ the report
 def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, calibration=(), predictions=(),
                  fitted=(), experiments_csv="data/seed/flexure_tests.csv", config=None,
-                 figures_dir=None, title: str = "concrete-dem: run report") -> Path:
+                 figures_dir=None, title: str = "concrete-dem: run report", mix_sweep=None) -> Path:
     """Write the run's report as one self-contained HTML file ``out_html`` (atomic) and return its path.
 
     gradation, packing, flexure : stage files (paths) of those stages; the PNGs beside gradation and
@@ -679,6 +710,7 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
         flexural_strength_MPa[, dem_flexural_strength_MPa]); when missing, the audit's copy is used.
     config : the run's configuration (a mapping; dumped as YAML).
     figures_dir : where figures generated here (calibration curves) are also written as PNG (None: nowhere).
+    mix_sweep : the ``mix_sweep`` stage file of the mix what-ifs (its PNG beside it is embedded), or None.
 
     Raises ReportError (a ValueError) naming the file when a stage file is missing or of the wrong
     kind; nothing is written then.
@@ -686,7 +718,8 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     grad_p, pack_p, flex_p = _paths(gradation), _paths(packing), _paths(flexure)
     cal_p, pred_p, fit_p = _paths(calibration), _paths(predictions), _paths(fitted)
     audit_p = Path(audit) if audit is not None else None
-    for p in [*grad_p, *pack_p, *flex_p, *cal_p, *pred_p, *fit_p] + ([audit_p] if audit_p else []):
+    mix_p = Path(mix_sweep) if mix_sweep is not None else None
+    for p in [*grad_p, *pack_p, *flex_p, *cal_p, *pred_p, *fit_p] + ([audit_p] if audit_p else []) + ([mix_p] if mix_p else []):
         if not p.is_file():
             raise ReportError(f"{p}: report input not found")
     flex_runs = [(p, _read_flexure(p)) for p in flex_p]
@@ -705,12 +738,13 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     sections.append(("strength", "Strength error: experiment against DEM",
                      f'<p class="note">Experimental table: {_e(table_src)}</p>'
                      + _section_strength(table, table_src, pred_runs, fit_runs)))
+    sections.append(("mixes", "Mix what-ifs", _section_mixes(mix_p)))
     sections.append(("audit", "Audit of the experimental records", _section_audit(audit_p)
                      + "<h3>Values used by this report</h3>" + _section_used()))
     stage_files = ([("gradation", p) for p in grad_p] + [("packing", p) for p in pack_p]
                    + [("flexure", p) for p in flex_p] + [("calibration", p) for p in cal_p]
                    + [("prediction", p) for p in pred_p] + [("fit", p) for p in fit_p]
-                   + ([("audit", audit_p)] if audit_p else []))
+                   + ([("audit", audit_p)] if audit_p else []) + ([("mix sweep", mix_p)] if mix_p else []))
     extra = [Path(experiments_csv)] if experiments_csv is not None else []
     sections.append(("provenance", "Provenance", _section_provenance(config, stage_files, extra)))
 

@@ -185,3 +185,14 @@ def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(mo
     assert F.decide(before, base, [soft, sw], None)[0] == "softening"
     # nothing resolved by anyone: unexplained
     assert F.decide(before, base, [stays], None)[0] == "unexplained"
+
+
+def test_small_budget_does_not_crash_a_refit_whose_quick_fit_spent_it(tmp_path):
+    """The flaw's quick fit spends its grid of simulator calls before the optimiser starts; a budget
+    smaller than that grid ends the refit (noted) instead of raising."""
+    from dem.diagnosis.effects.flaw import Flaw
+
+    generate(tmp_path / "f", make_batch(5), "flaw", "seed", seed=3)
+    d = diagnose(tmp_path / "f", HingeSimulator(), budget=Flaw.QUICK_GRID - 2, candidates=["flaw"])
+    fl = [c for c in d.candidates if c["name"] == "flaw"] if isinstance(d.candidates, list) else [d.candidates["flaw"]]
+    assert fl and fl[0]["simulator_calls"] >= Flaw.QUICK_GRID

@@ -110,3 +110,149 @@ def test_read_mix_csv_seed_and_errors(tmp_path):
     bad.write_text("material,kg\ncement,396\n")
     with pytest.raises(ValueError, match="missing column 'kg_per_m3'"):
         md.read_mix_csv(bad)
+
+
+# ------------------------------------------------------------------ dem.whatif (issue 8): mix table,
+# targets, scaled parameters
+from dem import whatif  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+MIXES = REPO / "data" / "mixes.csv"
+MATERIAL = REPO / "data" / "seed" / "material.yaml"
+
+
+def test_shipped_mix_table():
+    m = whatif.read_mixes(MIXES, root=REPO)
+    assert list(m) == ["base", "wc040", "wc050", "coarse_sand"]
+    assert m["base"].wc == pytest.approx(181 / 396)
+    assert m["wc040"].wc == pytest.approx(0.40, abs=1e-12) and m["wc050"].wc == pytest.approx(0.50, abs=1e-12)
+    # seed Table 1: 396 + 181 + 744 + 1707 = 3028 kg; absolute volume 1.231620 m3 (hand sum above)
+    v = whatif.mix_volume(m["base"])
+    assert v.mass_sum_kg_m3 == 3028.0 and v.total_m3 == pytest.approx(1.231620, abs=1e-6) and not v.ok
+    # the w/c variants trade cement for sand at equal absolute volume (ACI 211.1 way):
+    # 452.5/3150 + 0.181 + 696.5/2650 + 1707/2650 = 0.143651 + 0.181 + 0.262830 + 0.644151 = 1.231632
+    assert whatif.mix_volume(m["wc040"]).total_m3 == pytest.approx(1.231632, abs=2e-6)
+    assert whatif.mix_volume(m["wc050"]).total_m3 == pytest.approx(v.total_m3, abs=2e-5)
+    assert m["coarse_sand"].fine_sieve.endswith("fine_coarse_sand.csv")
+    assert Path(m["coarse_sand"].fine_sieve).is_file()
+
+
+HEADER = "name,cement_kg_m3,water_kg_m3,fine_kg_m3,coarse_kg_m3,fine_sieve,coarse_sieve"
+ROW = "base,396,181,744,1707,data/aggregates/fine.csv,data/aggregates/coarse.csv"
+
+
+@pytest.mark.parametrize("text, match", [
+    ("name,cement_kg_m3\nbase,396\n", r"missing column 'water_kg_m3'"),
+    (HEADER + ",colour\n" + ROW + ",red\n", r"unknown column\(s\) \['colour'\]"),
+    (HEADER + "\n", "no mix rows"),
+    (HEADER + "\n" + ROW + "\n" + ROW.replace("181", "abc") .replace("base", "b2") + "\n",
+     r"line 3 \(mix 'b2'\): column 'water_kg_m3': 'abc' is not a number"),
+    (HEADER + "\n" + ROW.replace(",396,", ",0.396,") + "\n", r"line 2 \(mix 'base'\): column 'cement_kg_m3': 0.396 outside"),
+    (HEADER + "\n" + ROW + "\n" + ROW + "\n", r"line 3 \(mix 'base'\): column 'name': mix 'base' listed twice"),
+    (HEADER + "\n" + ROW.replace("base", "my mix") + "\n", r"line 2: column 'name': 'my mix' must be"),
+    (HEADER + "\n" + ROW.replace("fine.csv", "nope.csv") + "\n", r"column 'fine_sieve': sieve table .*nope.csv not found"),
+    (HEADER + ",air_percent\n" + ROW + ",35\n", r"column 'air_percent': 35 outside"),
+])
+def test_mix_table_errors_name_file_line_column(tmp_path, text, match):
+    p = tmp_path / "mixes.csv"
+    p.write_text(text)
+    with pytest.raises(whatif.MixTableError, match=match) as e:
+        whatif.read_mixes(p, root=REPO)
+    assert str(p) in str(e.value)
+
+
+def test_mix_targets_anchored_on_the_base_mix():
+    m = whatif.read_mixes(MIXES, root=REPO)
+    mat = {"E": 30e9, "nu": 0.2, "fc": 25.13e6, "ft_split": 2.86e6}
+    base = whatif.mix_targets_dict(m["base"], m["base"], mat)
+    assert base["targets"] == pytest.approx(mat)  # the base mix reproduces the calibration's targets
+    t = whatif.mix_targets_dict(m["wc040"], m["base"], mat)
+    # Abrams (B = 7, A on 25.13 MPa at 181/396): 28.0817 MPa at 0.40 (see above);
+    # MC2010 5.1-3a ratio ((28.0817-8)/(25.13-8))^(2/3) = (1.172312)^(2/3) = 1.111804
+    # MC2010 5.1-21 ratio (28.0817/25.13)^(1/3) = (1.117457)^(1/3) = 1.037712
+    assert t["targets"]["fc"] == pytest.approx(28.0817e6, rel=2e-5)
+    assert t["ratios"]["ft_split"] == pytest.approx(1.111804, abs=2e-5)
+    assert t["targets"]["ft_split"] == pytest.approx(2.86e6 * 1.111804, rel=2e-5)
+    assert t["targets"]["E"] == pytest.approx(30e9 * 1.037712, rel=2e-5)
+    assert t["targets"]["nu"] == 0.2
+    # GF (MC2010 5.1-9) ratio (1.117457)^0.18 = 1.020191
+    assert t["ratios"]["GF"] == pytest.approx(1.020191, abs=2e-5)
+    assert not t["volume_ok"] and "+23.2 %" in t["volume_note"]
+    # unanchored: the relations' own values (fctm(28.0817) = 0.3 * 20.0817^(2/3) = 0.3 * 7.38811 = 2.21643)
+    a = whatif.mix_targets_dict(m["wc040"], m["base"], mat, anchor="none")
+    assert a["targets"]["ft_split"] == pytest.approx(2.21643e6, rel=2e-5)
+    with pytest.raises(whatif.MixTableError, match="anchor"):
+        whatif.mix_targets_dict(m["wc040"], m["base"], mat, anchor="sideways")
+
+
+def _calibration():
+    from dem.cpm import CpmParams
+
+    p = CpmParams(young=21.7e9, ktkn=0.218, eps0=5.5e-5, sigma_t=1.3955e6, tan_phi=0.896)
+    achieved = {"E": 30.0002e9, "nu": 0.2008, "fc": 20.67e6, "ft_split": 2.8604e6}
+    slopes = {"lever": "tan_phi", "dlnR_dlntanphi": 0.1368, "dnu_dktkn": -0.2586, "E_per_young": 1.38}
+    return dict(params=p, achieved=achieved, slopes=slopes)
+
+
+def test_scaled_params_follow_the_exact_scaling_laws():
+    m = whatif.read_mixes(MIXES, root=REPO)
+    mat = {"E": 30e9, "nu": 0.2, "fc": 25.13e6, "ft_split": 2.86e6}
+    cal = _calibration()
+    p0 = cal["params"]
+    pb, ib = whatif.scaled_params(cal, whatif.mix_targets_dict(m["base"], m["base"], mat))
+    assert pb.young == pytest.approx(p0.young, rel=1e-12) and pb.eps0 == pytest.approx(p0.eps0, rel=1e-12)
+    t = whatif.mix_targets_dict(m["wc040"], m["base"], mat)
+    p, info = whatif.scaled_params(cal, t)
+    rE, rft = t["ratios"]["E"], t["ratios"]["ft_split"]
+    assert p.young / p0.young == pytest.approx(rE, rel=1e-12)  # young ∝ E
+    assert (p.young * p.eps0) / (p0.young * p0.eps0) == pytest.approx(rft, rel=1e-12)  # young·eps0 ∝ ft
+    s = lambda q: q.sigma_t / (q.young * q.eps0)  # noqa: E731
+    assert s(p) == pytest.approx(s(p0), rel=1e-12)
+    assert (p.ktkn, p.tan_phi, p.rel_ductility) == (p0.ktkn, p0.tan_phi, p0.rel_ductility)
+    # the model keeps its fc/ft (20.67/2.8604): fc 20.67 * 1.111804 = 22.981 MPa against 28.08 targeted
+    assert info["fc_model_MPa"] == pytest.approx(20.67 * 1.111804, rel=2e-5)
+    assert info["fc_model_rel_error"] == pytest.approx(22.9809 / 28.0817 - 1, abs=1e-4)
+    # model GF ∝ ft²/E: 1.111804² / 1.037712 = 1.191185, against MC2010's 1.020191
+    assert info["GF_ratio_model"] == pytest.approx(1.191185, abs=2e-5)
+    # follow: the fc/ft change of the mix (1.117457/1.111804 = 1.005085) through the calibration's
+    # slope; the uniform model's 0.137 is refused by dem.calibration as out of reach, a lever of
+    # slope 0.5 (s) takes s x 1.005085^(1/0.5) = 1.010196
+    from dem.calibration import CalibrationError
+
+    with pytest.raises(CalibrationError, match="out of the model's reach"):
+        whatif.scaled_params(cal, t, fc_ratio="follow")
+    cal_s = dict(cal, slopes={"lever": "s", "dlnR_dls": 0.5, "dlnR_dlns": 0.5, "dnu_dktkn": -0.2586})
+    pf, _ = whatif.scaled_params(cal_s, t, fc_ratio="follow")
+    assert s(pf) / s(p0) == pytest.approx(1.010196, rel=1e-5)
+    with pytest.raises(whatif.MixTableError, match="fc_ratio"):
+        whatif.scaled_params(cal, t, fc_ratio="guess")
+
+
+def test_targets_and_params_stage_files(tmp_path):
+    import json
+
+    import stageio
+    from dem.calibration import Targets, write_calibration
+
+    m = whatif.read_mixes(MIXES, root=REPO)
+    cal = _calibration()
+    cal_h5 = tmp_path / "cal.h5"
+    write_calibration(cal_h5, dict(cal, rel_error={}, converged=False, runs=9, history=[]),
+                      Targets(), None, {"seeds": [1]})
+    th5 = tmp_path / "targets.h5"
+    res = whatif.run_targets_stage(th5, m["wc050"].to_dict(), m["base"], MATERIAL)
+    a = stageio.stage_attrs(th5, whatif.STAGE_TARGETS)
+    assert a["params"]["mix"]["water_kg_m3"] == 181 and "fine_sieve" not in a["params"]["mix"]
+    assert whatif.read_targets(th5)["targets"] == pytest.approx(res["targets"])
+    ph5 = tmp_path / "params.h5"
+    whatif.run_params_stage(ph5, th5, cal_h5)
+    d = whatif.read_params(ph5)
+    # readable by dem.flexure.run_stage as material_h5 (attr cpm_params, CpmParams fields)
+    from dem.cpm import CpmParams
+
+    assert json.loads(stageio.stage_attrs(ph5, whatif.STAGE_PARAMS)["cpm_params"]) == d["cpm_params"]
+    q = CpmParams(**d["cpm_params"])
+    assert q.young / cal["params"].young == pytest.approx(res["ratios"]["E"], rel=1e-12)
+    with pytest.raises(whatif.MixTableError):
+        whatif.run_params_stage(tmp_path / "p2.h5", th5, tmp_path / "missing.h5")
+    assert not (tmp_path / "p2.h5").exists()

@@ -29,3 +29,6 @@ calibration:
 prediction:
   specimens: .test/data/specimens.csv
   seeds: [1]
+mixes:
+  table: .test/data/mixes.csv
+  seeds: [1]

@@ -145,18 +145,21 @@ def refit(effect: fx.Effect, ev: Evaluator, budget: int = 40, n_eff_guess: float
             p[par.name] = par.from_unit(u)
         return p
 
+    def raw(theta_u):
+        return math.log(max(_rss(ev.comparison(effect, full(theta_u))), 1e-300))
+
     def obj(theta_u):
         if ev.calls - calls0 >= budget:
             raise BudgetExceeded
-        c = ev.comparison(effect, full(theta_u))
-        return math.log(max(_rss(c), 1e-300))
+        return raw(theta_u)
 
     best_u = np.array([par.to_unit(par.default) for par in plist])
     qf = effect.quick_fit(ev)
     if qf is not None:
         best_u = np.array([par.to_unit(qf.get(par.name, par.default)) for par in plist])
         note = "quick_fit"
-    best = [obj(best_u) if plist else math.log(max(_rss(ev.comparison(effect, full([]))), 1e-300)), best_u.copy()]
+    # the starting point is always evaluated (a quick fit may have spent the budget already)
+    best = [raw(best_u if plist else []), best_u.copy()]
 
     def tracked(u):
         u = np.clip(np.asarray(u, float), 0.0, 1.0)

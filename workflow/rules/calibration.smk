@@ -41,7 +41,11 @@ rule calibration:
         prism_mm=CAL.get("prism_mm"),
         disc_mm=CAL.get("disc_mm"),
         tol=CAL["tol"],
+        platens=CAL.get("platens", "fixed"),
     threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=60,
     log:
         f"{RESULTS}/logs/calibration_{{model}}.log",
     script:
@@ -60,6 +64,10 @@ rule specimen_packing:
     params:
         dims=lambda w: {k: float(SPECIMENS[w.code][k]) for k in ("length_mm", "width_mm", "height_mm")},
         radius_mm=PACK["radius_mm"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=15,
     log:
         f"{RESULTS}/logs/specimen_packing_{{code}}_{{model}}_seed{{seed}}.log",
     script:
@@ -82,6 +90,9 @@ rule prediction:
     params:
         flexure=lambda w: {**FLEX, "span_mm": float(SPECIMENS[w.code]["span_mm"])},
     threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=30,
     log:
         f"{RESULTS}/logs/prediction_{{code}}_{{model}}_seed{{seed}}.log",
     script:
@@ -142,6 +153,9 @@ rule fitted_flexure:
     params:
         flexure=lambda w: {**FLEX, "span_mm": float(SPECIMENS[w.code]["span_mm"])},
     threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=30,
     log:
         f"{RESULTS}/logs/fitted_{{code}}_{{model}}_{{fitset}}_seed{{seed}}.log",
     script:

@@ -8,11 +8,18 @@
 #     records_dir: data/records
 #     budget: 40              # simulator calls per candidate refit
 #     radius_mm: 5.0          # DEM sphere radius (simulator: dem)
-#     references: {}          # record -> [companion record names taken as normal]
+#     references: {}          # record -> [companion record names taken as normal]; default: the
+#                             # records dir's companions.yaml when present
 #     effects: null           # list of candidate names (default: all the simulator supports)
 
 DIAG = config.get("diagnosis", {}) or {}
 DIAG_RECORDS = repo_path(DIAG.get("records_dir", "data/records"))
+DIAG_REFS = DIAG.get("references") or {}
+if not DIAG_REFS and os.path.exists(os.path.join(DIAG_RECORDS, "companions.yaml")):
+    import yaml as _yaml
+
+    with open(os.path.join(DIAG_RECORDS, "companions.yaml")) as _fh:
+        DIAG_REFS = _yaml.safe_load(_fh) or {}
 
 
 def diagnosis_records():
@@ -26,7 +33,7 @@ def diagnosis_outputs():
 
 
 def _diagnosis_record_files(wc):
-    names = [wc.record] + list((DIAG.get("references") or {}).get(wc.record, []))
+    names = [wc.record] + list(DIAG_REFS.get(wc.record, []))
     files = []
     for n in names:
         d = os.path.join(DIAG_RECORDS, n)
@@ -48,7 +55,7 @@ rule diagnosis:
         record=r"[^/]+",
     params:
         record_dir=lambda wc: os.path.join(DIAG_RECORDS, wc.record),
-        references=lambda wc: [os.path.join(DIAG_RECORDS, n) for n in (DIAG.get("references") or {}).get(wc.record, [])],
+        references=lambda wc: [os.path.join(DIAG_RECORDS, n) for n in DIAG_REFS.get(wc.record, [])],
         simulator=DIAG.get("simulator", "hinge"),
         budget=int(DIAG.get("budget", 40)),
         radius_mm=float(DIAG.get("radius_mm", 5.0)),
@@ -57,6 +64,7 @@ rule diagnosis:
     threads: 2
     resources:
         mem_mb=2000,
+        runtime=60,
     log:
         f"{RESULTS}/logs/diagnosis_{{record}}.log",
     script:

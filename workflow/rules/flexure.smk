@@ -30,6 +30,7 @@ rule flexure:
     threads: 2
     resources:
         mem_mb=2000,
+        runtime=30,
     log:
         f"{RESULTS}/logs/flexure_{{model}}_seed{{seed}}.log",
     script:

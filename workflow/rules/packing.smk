@@ -23,6 +23,10 @@ rule packing:
         radius_mm=PACK["radius_mm"],
         dmin_mm=PACK["dmin_mm"],
         solid_fraction=PACK["solid_fraction"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=15,
     log:
         f"{RESULTS}/logs/packing_{{model}}_seed{{seed}}.log",
     script:

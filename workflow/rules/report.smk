@@ -11,6 +11,7 @@ def report_inputs():
         predictions=prediction_outputs(),
         fitted=fitted_outputs(),
         experiments=os.path.join(SEED_DIR, "flexure_tests.csv"),
+        mix_sweep=[p for p in mix_outputs() if p.endswith((".h5", ".png"))],
     )
 
 
@@ -18,7 +19,7 @@ rule report:
     input:
         unpack(lambda w: report_inputs()),
         figures=lambda w: [p for p in gradation_outputs() + flexure_outputs() if p.endswith(".png")],
-        code=package_code("dem", ["report.py", "audit.py"]) + package_code("stageio"),
+        code=package_code("dem", ["report.py", "audit.py", "whatif.py"]) + package_code("stageio"),
     output:
         html=report(f"{RESULTS}/report/report.html", caption="../report/report.rst", category="Report"),
     params:

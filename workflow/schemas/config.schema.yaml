@@ -69,6 +69,7 @@ properties:
         default: [1, 2, 3]
         description: packing seeds; the first calibrates, the others measure the scatter
       tol: {type: number, exclusiveMinimum: 0, default: 0.02}
+      platens: {type: string, enum: [fixed, free], default: fixed, description: "compression platens: fixed (no lateral slip, steel bearing blocks) or free (frictionless, YADE)"}
       prism_mm: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3,
                  description: "prism W x B x H, mm (default 105 x 105 x 210)"}
       disc_mm: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2,
@@ -89,6 +90,46 @@ properties:
         minItems: 1
         items: {type: integer, minimum: 0}
         default: [1, 2, 3]
+  mixes:
+    description: >-
+      mix-design what-ifs (dem.whatif, workflow/rules/mix.smk): a mix table (CSV name, cement_kg_m3,
+      water_kg_m3, fine_kg_m3, coarse_kg_m3, fine_sieve, coarse_sieve[, air_percent, sg_cement, sg_fine,
+      sg_coarse, notes]); per mix targets, scaled parameters and beams of the base specimen, and a sweep
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      table: {type: [string, "null"], default: null, description: "mix table CSV (null: no what-ifs)"}
+      base: {type: string, default: base, description: "name of the base mix (Abrams' A and the targets are anchored on it)"}
+      specimen: {type: [string, "null"], default: null, description: "code of the prediction specimen whose beam is simulated (null: the first)"}
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
+        default: [1, 2]
+      model:
+        type: string
+        enum: [uniform]
+        default: uniform
+        description: "packing model; uniform: one calibration (results/calibration/uniform.h5) serves every mix"
+      anchor: {type: string, enum: [base, none], default: base, description: "base: measured base material moved by the MC2010 ratios; none: absolute MC2010 values"}
+      fc_ratio: {type: string, enum: [keep, follow], default: keep, description: "keep the calibrated model's fc/ft,split, or follow the mix's change of it (first order)"}
+      abrams_B: {type: number, exclusiveMinimum: 1, default: 7.0, description: "Abrams' B (A is calibrated on the base mix)"}
+  diagnosis:
+    description: >-
+      diagnosis of the flexure test records under records_dir (workflow/rules/diagnosis.smk,
+      python -m dem diagnose): which missing physics explains where record and simulation differ
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      simulator: {type: string, enum: [hinge, dem], default: hinge, description: "hinge: analytic surrogate (fast); dem: the CPM DEM flexure run"}
+      records_dir: {type: string, default: data/records}
+      budget: {type: integer, minimum: 1, default: 40, description: "simulator calls per candidate refit"}
+      radius_mm: {type: number, exclusiveMinimum: 0, default: 5.0, description: "DEM sphere radius (simulator: dem)"}
+      references: {type: object, additionalProperties: {type: array, items: {type: string}}, default: {}, description: "record -> companion records taken as normal"}
+      effects: {type: [array, "null"], items: {type: string}, default: null, description: "candidate effects (null: all the simulator supports)"}
   flexure:
     description: >-
       the flexural test (dem.flexure.FlexureConfig; lengths in mm, speeds in mm/s); keys left out
@@ -103,6 +144,8 @@ properties:
       support_diameter_mm: {type: number, exclusiveMinimum: 0}
       nose_diameter_mm: {type: number, exclusiveMinimum: 0}
       friction: {type: number, minimum: 0, maximum: 2}
+      support_friction: {type: [array, "null"], items: {type: number, minimum: 0, maximum: 2}, minItems: 2, maxItems: 2, description: "(left, right) support friction; null: friction"}
+      min_peak_N: {type: number, minimum: 0}
       contact_stiffness_factor: {type: number, exclusiveMinimum: 0}
       support_spin: {type: string, enum: [pin-roller, free, locked]}
       glued_zone_mm: {type: number, exclusiveMinimum: 0}

@@ -1,7 +1,8 @@
 """Snakemake wrapper: the run's self-contained HTML report (science in dem.report.build_report).
 
 Inputs (named, each a list; any may be empty): gradation, packing, flexure, calibration,
-predictions, fitted; audit (one file or empty); experiments (the experimental flexure table,
+predictions, fitted; audit (one file or empty); mix_sweep (the mix sweep's .h5 and .png, or
+empty: no what-ifs); experiments (the experimental flexure table,
 optional: default data/seed/flexure_tests.csv beside the workflow).  Output: html; optional
 output ``figures`` (a folder for the generated figures as PNG).  Params: config (the run's config).
 """
@@ -23,6 +24,7 @@ def _list(name):
 
 
 audit = _list("audit")
+mix_sweep = [p for p in _list("mix_sweep") if p.endswith(".h5")]
 experiments = _list("experiments")
 if not experiments:
     experiments = [os.path.join(os.path.dirname(os.path.dirname(sm.scriptdir)), "data", "seed", "flexure_tests.csv")]
@@ -35,5 +37,6 @@ out = report.build_report(
     predictions=_list("predictions"), fitted=_list("fitted"),
     experiments_csv=experiments[0], config=dict(cfg) if cfg is not None else None,
     figures_dir=str(figures) if figures else None,
+    mix_sweep=mix_sweep[0] if mix_sweep else None,
 )
 log.info("report written to %s", out)

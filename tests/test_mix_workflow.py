@@ -1,0 +1,250 @@
+"""Mix what-ifs in the workflow (issue 8), driven through Snakemake's Python API (snakemake.api).
+
+One real run of the mix rules on the smoke scenario's tiny beam (its 2 mixes and a coarser sand, 1 packing seed, a
+one-seed calibration), then one mix's water content is changed in its mix table and a dry run of
+the same API says which jobs would run: exactly that mix's targets, parameters and beam, and the
+sweep; no gradation, no packing, no calibration, nothing of the other mixes.
+"""
+import csv
+import io
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+SMOKE = REPO / ".test" / "config" / "config.yaml"
+SWEEP = "results/mixes/sweep.csv"
+
+
+def _api(workdir: Path, configfile: Path, targets, dryrun: bool) -> list[str]:
+    """Run (or dry-run) the workflow for ``targets``; return the output files of the jobs that ran
+    (would run), relative to ``workdir``."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import (ConfigSettings, DAGSettings, OutputSettings, Quietness,
+                                          ResourceSettings)
+
+    updated: list[str] = []
+    with SnakemakeApi(OutputSettings(quiet={Quietness.PROGRESS, Quietness.RULES}, show_failed_logs=True)) as api:
+        wf = api.workflow(resource_settings=ResourceSettings(cores=2),
+                          config_settings=ConfigSettings(configfiles=[configfile]),
+                          snakefile=REPO / "Snakefile", workdir=workdir)
+        dag = wf.dag(DAGSettings(targets=frozenset(targets)))
+        dag.execute_workflow(executor="dryrun" if dryrun else "local", updated_files=updated)
+    return sorted({str(f) for f in updated})
+
+
+def _set_water(table: Path, mix: str, water: float) -> None:
+    rows = list(csv.DictReader(io.StringIO(table.read_text())))
+    assert any(r["name"] == mix for r in rows)
+    for r in rows:
+        if r["name"] == mix:
+            r["water_kg_m3"] = f"{water:g}"
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    table.write_text(buf.getvalue())
+
+
+@pytest.fixture(scope="module")
+def warm(tmp_path_factory):
+    """The smoke scenario's mix rules run once (real DEM beams); returns (workdir, config, table)."""
+    wd = tmp_path_factory.mktemp("mixwf")
+    table = wd / "mixes.csv"
+    # the smoke scenario's two mixes and a gradation what-if (the coarser sand)
+    table.write_text((REPO / ".test" / "data" / "mixes.csv").read_text().rstrip("\n") + "\n"
+                     "coarse_sand,396,181,744,1707,data/aggregates/fine_coarse_sand.csv,data/aggregates/coarse.csv,,\n")
+    cfg = yaml.safe_load(SMOKE.read_text())
+    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table), "seeds": [1]}
+    cfg["calibration"] = {**cfg.get("calibration", {}), "seeds": [1]}  # no scatter runs: keep it short
+    cfile = wd / "config.yaml"
+    cfile.write_text(yaml.safe_dump(cfg))
+    ran = _api(wd, cfile, [SWEEP], dryrun=False)
+    assert SWEEP in ran
+    return wd, cfile, table
+
+
+@pytest.mark.slow
+def test_mix_rules_run_and_the_sweep_follows_the_stress_scaling(warm):
+    from dem import whatif
+
+    wd, _, _ = warm
+    rows = {r["mix"]: r for r in whatif.read_sweep(wd / "results" / "mixes" / "sweep.h5")["rows"]}
+    assert set(rows) == {"base", "wc040", "coarse_sand"}
+    for r in rows.values():
+        assert r["n_valid"] == r["n"] == 1, r  # every beam broke by a flexural crack
+        assert not r["volume_ok"]  # the seed's proportions fill 1.23 m3: flagged, not refused
+    # fib MC2010 eq. 5.1-3a by hand: Abrams with B = 7 calibrated on 25.13 MPa at w/c 181/396 gives
+    # 28.0817 MPa at w/c 0.40; ft ratio ((28.0817 - 8)/(25.13 - 8))**(2/3) = 1.11180
+    assert rows["wc040"]["ft_ratio"] == pytest.approx(1.11180, abs=2e-4)
+    # the CPM model's stresses all scale with young*eps0 (rate scaled with the material): the lower
+    # w/c beam's strength follows ft,split to within a few per cent (measured: +0.25 %)
+    ratio = rows["wc040"]["R_mean_MPa"] / rows["base"]["R_mean_MPa"]
+    assert ratio == pytest.approx(1.11180, rel=0.03)
+    # the uniform sphere model does not see the sand: same packing, same parameters, same beam
+    assert rows["coarse_sand"]["fm_fine"] == pytest.approx(2.92, abs=1e-9)
+    assert rows["coarse_sand"]["fm_combined"] > rows["base"]["fm_combined"]
+    assert rows["coarse_sand"]["R_mean_MPa"] == rows["base"]["R_mean_MPa"]
+    for name in ("sweep.md", "sweep.png"):
+        assert (wd / "results" / "mixes" / name).stat().st_size > 500
+
+
+@pytest.mark.slow
+def test_changing_one_mix_wc_reruns_exactly_that_mix(warm):
+    wd, cfile, table = warm
+    # warm: nothing to do.  (In a checkout that others edit while this runs, a package module's newer
+    # mtime makes its stages due too: that set is measured here and taken out below.)
+    before = set(_api(wd, cfile, [SWEEP], dryrun=True))
+    original = table.read_text()
+    try:
+        _set_water(table, "wc040", 190.0)  # w/c 0.40 -> 0.42, nothing else
+        todo = _api(wd, cfile, [SWEEP], dryrun=True)
+    finally:
+        table.write_text(original)
+    must = ["results/mix~wc040/targets.h5", "results/mix~wc040/params.h5", "results/mix~wc040/beam_seed1.h5",
+            "results/mixes/sweep.h5", "results/mixes/sweep.csv", "results/mixes/sweep.png"]
+    for f in must:
+        assert f in todo, (f, todo)
+    new = [f for f in todo if f not in before]
+    assert "results/mix~wc040/targets.h5" in new
+    for f in new:
+        assert f.startswith("results/mix~wc040/") or f.startswith("results/mixes/"), (f, todo)
+        assert "/gradation/" not in f and "packing" not in f, (f, todo)
+    # the other mixes and the shared stages stay as they are
+    assert not [f for f in new if f.startswith(("results/mix~base/", "results/mix~coarse_sand/", "results/beams/",
+                                                "results/calibration/", "results/gradation/"))]
+    # and with the table back as it was, nothing of the what-if is left to do
+    assert set(_api(wd, cfile, [SWEEP], dryrun=True)) <= before
+
+
+# ---------------------------------------------------------------------------------- cluster profiles
+PROFILES = REPO / "workflow" / "profiles"
+PLUGINS = {"slurm": ["snakemake_executor_plugin_slurm"],
+           "kubernetes": ["snakemake_executor_plugin_kubernetes", "snakemake_storage_plugin_s3"]}
+
+
+def _rules():
+    """The workflow's rules (smoke config), parsed through the API without building a DAG."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import ConfigSettings, OutputSettings, Quietness, ResourceSettings
+
+    out = {}
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as wd:
+        with SnakemakeApi(OutputSettings(quiet={Quietness.ALL})) as api:
+            wf = api.workflow(resource_settings=ResourceSettings(cores=2),
+                              config_settings=ConfigSettings(configfiles=[SMOKE]),
+                              snakefile=REPO / "Snakefile", workdir=Path(wd))
+            for r in wf._workflow.rules:
+                files = [str(f) for f in r.input if isinstance(f, str)]
+                out[r.name] = dict(dem=any(f.endswith(("dem/solver.py", "dem/packing.py")) for f in files),
+                                   solver=any(f.endswith("dem/solver.py") for f in files),
+                                   mem_mb=r.resources.get("mem_mb"), cores=r.resources.get("_cores"))
+    return out
+
+
+@pytest.fixture(scope="module")
+def rules():
+    return _rules()
+
+
+@pytest.mark.parametrize("profile", ["slurm", "kubernetes"])
+def test_profile_declares_threads_and_memory_of_every_dem_rule(profile, rules):
+    cfg = yaml.safe_load((PROFILES / profile / "config.yaml").read_text())
+    assert cfg["executor"] == profile
+    threads, res = cfg["set-threads"], cfg["set-resources"]
+    dem_rules = sorted(n for n, r in rules.items() if r["dem"])
+    # the DEM solves (rules whose code inputs include the solver) and the packings
+    assert {"flexure", "calibration", "prediction", "fitted_flexure", "mix_beam"} <= set(dem_rules)
+    for name in dem_rules:
+        assert isinstance(threads.get(name), int) and threads[name] >= 1, (profile, name)
+        assert isinstance(res.get(name, {}).get("mem_mb"), int) and res[name]["mem_mb"] >= 500, (profile, name)
+        assert isinstance(res[name].get("runtime"), int) and res[name]["runtime"] >= 5, (profile, name)
+    # no typo: every rule the profile names exists
+    assert set(threads) | set(res) <= set(rules), sorted((set(threads) | set(res)) - set(rules))
+    assert {"mem_mb", "runtime"} <= set(cfg["default-resources"])
+
+
+def test_mix_beam_rule_declares_its_resources(rules):
+    r = rules["mix_beam"]
+    assert r["solver"] and r["cores"] == 2 and r["mem_mb"] == 2000
+
+
+def test_slurm_profile_is_valid_snakemake_options(tmp_path):
+    """The profile's options (all Snakemake core options) are accepted, with the executor replaced
+    by the dry-run one, so that no plugin is needed."""
+    import shutil
+    import subprocess
+    import sys
+
+    exe = shutil.which("snakemake") or f"{sys.executable} -m snakemake"
+    proc = subprocess.run(exe.split() + ["-s", str(REPO / "Snakefile"), "-d", str(tmp_path), "--configfile", str(SMOKE),
+                                         "--profile", str(PROFILES / "slurm"), "--executor", "dryrun", "-n"],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "mix_beam" in proc.stdout and "calibration" in proc.stdout
+
+
+@pytest.mark.parametrize("profile", ["slurm", "kubernetes"])
+def test_profile_dry_run_with_its_executor(profile, tmp_path):
+    import importlib.util
+    import shutil
+    import subprocess
+    import sys
+
+    missing = [m for m in PLUGINS[profile] if importlib.util.find_spec(m) is None]
+    if missing:
+        pytest.skip(f"{', '.join(missing)} not installed (pip install {' '.join(m.replace('_', '-') for m in missing)})")
+    exe = shutil.which("snakemake") or f"{sys.executable} -m snakemake"
+    extra = ["--default-storage-prefix", "s3://concrete-dem-ci/dry"] if profile == "kubernetes" else []
+    proc = subprocess.run(exe.split() + ["-s", str(REPO / "Snakefile"), "-d", str(tmp_path), "--configfile", str(SMOKE),
+                                         "--profile", str(PROFILES / profile), "-n", *extra],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "mix_beam" in proc.stdout
+
+
+# ---------------------------------------------------------------------------------- the report
+@pytest.mark.slow
+def test_report_embeds_the_mix_sweep(warm, tmp_path):
+    from dem import report
+
+    wd, _, _ = warm
+    out = report.build_report(tmp_path / "r.html", mix_sweep=wd / "results" / "mixes" / "sweep.h5",
+                              experiments_csv=REPO / "data" / "seed" / "flexure_tests.csv")
+    html = out.read_text()
+    sec = html[html.index('<section id="mixes">'):]
+    sec = sec[:sec.index("</section>")]
+    assert "data:image/png;base64," in sec and "wc040" in sec and "coarse_sand" in sec and "(flagged)" in sec
+
+
+def test_report_without_mixes_says_so(tmp_path):
+    from dem import report
+
+    html = report.build_report(tmp_path / "r.html", experiments_csv=REPO / "data" / "seed" / "flexure_tests.csv").read_text()
+    assert "No mix what-ifs in this run" in html
+    with pytest.raises(report.ReportError, match="not found"):
+        report.build_report(tmp_path / "r2.html", mix_sweep=tmp_path / "nope.h5")
+    assert not (tmp_path / "r2.html").exists()
+
+
+def test_bad_mix_table_stops_the_workflow_naming_file_line_column(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+
+    table = tmp_path / "mixes.csv"
+    table.write_text((REPO / ".test" / "data" / "mixes.csv").read_text().replace("452.5", "4525"))
+    cfg = yaml.safe_load(SMOKE.read_text())
+    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table)}
+    cfile = tmp_path / "config.yaml"
+    cfile.write_text(yaml.safe_dump(cfg))
+    exe = shutil.which("snakemake") or f"{sys.executable} -m snakemake"
+    proc = subprocess.run(exe.split() + ["-s", str(REPO / "Snakefile"), "-d", str(tmp_path), "--configfile", str(cfile),
+                                         "--cores", "1"], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode != 0
+    out = proc.stdout + proc.stderr
+    assert f"{table}: line 3 (mix 'wc040'): column 'cement_kg_m3': 4525 outside" in out
+    assert not (tmp_path / "results").exists()

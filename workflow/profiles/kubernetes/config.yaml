@@ -1,0 +1,37 @@
+# Kubernetes profile: every job (each DEM solve among them) is one pod.
+#   pip install snakemake-executor-plugin-kubernetes snakemake-storage-plugin-s3
+#   snakemake --profile workflow/profiles/kubernetes --default-storage-prefix s3://BUCKET/concrete-dem
+# Kubernetes pods share no file system: inputs and outputs go through the default storage
+# provider (S3 here), the sources are deployed to each pod by Snakemake, and the container image
+# must have this package installed (`pip install .` of this repository, which brings numpy, scipy,
+# pandas, h5py, matplotlib, numba, snakemake): the workflow scripts import stageio, gradation and dem.
+# Site-specific: the image, the namespace, the bucket.
+executor: kubernetes
+jobs: 50
+container-image: "concrete-dem:latest"   # site-specific: an image with this package installed
+kubernetes-namespace: default
+kubernetes-cpu-scalar: 0.95           # k8s keeps a share of each node's CPUs for itself
+default-storage-provider: s3
+# default-storage-prefix: s3://BUCKET/concrete-dem
+rerun-triggers: [mtime, params, input, code]
+keep-incomplete: false
+printshellcmds: true
+default-resources:
+  mem_mb: 1000
+  runtime: 10
+set-threads:
+  calibration: 2
+  flexure: 2
+  prediction: 2
+  fitted_flexure: 2
+  mix_beam: 2
+  packing: 1
+  specimen_packing: 1
+set-resources:
+  calibration: {mem_mb: 2000, runtime: 60}
+  flexure: {mem_mb: 2000, runtime: 30}
+  prediction: {mem_mb: 2000, runtime: 30}
+  fitted_flexure: {mem_mb: 2000, runtime: 30}
+  mix_beam: {mem_mb: 2000, runtime: 30}
+  packing: {mem_mb: 1000, runtime: 15}
+  specimen_packing: {mem_mb: 1000, runtime: 15}

@@ -1,0 +1,16 @@
+"""Snakemake wrapper: flexure of the base specimen's beam with one mix's parameters (dem.flexure)."""
+import json
+import sys
+
+sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+import _log  # noqa: E402
+
+from dem import flexure  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = _log.setup(sm)
+cfg = dict(sm.params.flexure)
+cfg.setdefault("threads", sm.threads)
+res = flexure.run_stage(sm.input.packing, sm.output.h5, config=cfg, material_h5=sm.input.params,
+                        load_png=sm.output.load, crack_png=sm.output.cracks)
+log.info("mix %s seed %s: %s", sm.wildcards.mix, sm.wildcards.seed, json.dumps(res.summary()))

@@ -76,6 +76,10 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     fit = stageio.stage_attrs(res / "calibration" / "uniform_fit_all.h5", "calibration")
     assert "a fit, not a prediction" in fit["mode"]
     assert read_result(res / "beams" / "S1" / "uniform_fit_all_seed1.h5")["summary"]["peak_load_N"] > 0
+    dg = json.loads((res / "diagnosis" / "batch_A_beam3.json").read_text())  # the shipped record's diagnosis
+    assert dg["effect"] in ("none", "compliance", "roller_friction", "strength_scatter", "flaw", "surface_damage",
+                            "rate_effect", "self_weight", "softening", "unexplained")
+    assert {"parameters", "mismatch", "fit_before", "fit_after", "candidates"} <= set(dg)
     html = (res / "report" / "report.html").read_text()
     assert "data:image/png;base64," in html and "6.04" in html
     # a second run finds everything up to date and does nothing

@@ -32,3 +32,6 @@ prediction:
 mixes:
   table: .test/data/mixes.csv
   seeds: [1]
+diagnosis:
+  records_dir: .test/data/records   # one shipped record (data/records/batch_A_beam3), hinge simulator
+  budget: 20

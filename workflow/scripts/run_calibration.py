@@ -13,5 +13,5 @@ mm = lambda v: None if v is None else tuple(float(x) * 1e-3 for x in v)  # noqa:
 res = calibration.run_stage(sm.output.h5, sm.input.targets, seeds=list(p.seeds),
                             sizes={"diameter_mm": 2.0 * p.radius_mm}, tol=p.tol,
                             prism_dims=mm(p.prism_mm), disc_dims=mm(p.disc_mm), log=log.info,
-                            platens=p.platens, run_kw={"threads": sm.threads})
+                            platens=p.platens)  # threads: the solver picks 1 for these small specimens
 log.info("calibration: achieved %s with %s runs", res.get("achieved"), res.get("runs"))

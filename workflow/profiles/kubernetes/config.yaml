@@ -27,6 +27,7 @@ set-threads:
   mix_beam: 2
   packing: 1
   specimen_packing: 1
+  diagnosis: 2             # with --simulator dem each candidate refit re-runs the beam
 set-resources:
   calibration: {mem_mb: 2000, runtime: 60}
   flexure: {mem_mb: 2000, runtime: 30}
@@ -35,3 +36,4 @@ set-resources:
   mix_beam: {mem_mb: 2000, runtime: 30}
   packing: {mem_mb: 1000, runtime: 15}
   specimen_packing: {mem_mb: 1000, runtime: 15}
+  diagnosis: {mem_mb: 2000, runtime: 60}

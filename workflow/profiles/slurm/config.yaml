@@ -28,10 +28,11 @@ set-threads:
   mix_beam: 2
   packing: 1
   specimen_packing: 1
+  diagnosis: 2             # with --simulator dem each candidate refit re-runs the beam
 set-resources:
   # measured on the default config (2-core machine): a 535 mm beam (6,534 spheres) 10 s,
   # peak RSS ~200 MiB; 4x headroom for the memory, ~20x for the time (first-call compilation,
-  # slower nodes); the calibration runs ~15 virtual tests (9 + 6 for the scatter)
+  # slower nodes); the calibration runs ~19 virtual tests (13 + 6 for the scatter)
   calibration: {mem_mb: 2000, runtime: 60}
   flexure: {mem_mb: 2000, runtime: 30}
   prediction: {mem_mb: 2000, runtime: 30}
@@ -39,3 +40,4 @@ set-resources:
   mix_beam: {mem_mb: 2000, runtime: 30}
   packing: {mem_mb: 1000, runtime: 15}
   specimen_packing: {mem_mb: 1000, runtime: 15}
+  diagnosis: {mem_mb: 2000, runtime: 60}

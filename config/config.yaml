@@ -18,5 +18,6 @@ packing:
 mixes:                 # mix-design what-ifs (workflow/rules/mix.smk): one results/mix~NAME/ per row
   table: data/mixes.csv
   base: base            # the row the relations are anchored on (the seed's Table 1)
-  seeds: [1, 2]         # packing seeds of the base specimen's beam per mix
-  model: uniform
+  seeds: [1, 2, 3]      # packing seeds of the base specimen's beam per mix
+  model: graded         # spheres from each mix's combined sieve curve (uniform: the seed's 10 mm spheres for every mix)
+  dmin_mm: 9.5          # graded: smallest resolved sphere -- the seed's 10 mm size class and up; finer is matrix

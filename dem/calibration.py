@@ -35,6 +35,10 @@ Uncertainty: the verification set is repeated on further packing seeds; the scat
 ft,split is mapped to the parameters with the same laws (δyoung/young = δE/E,
 δktkn = δν / (dν/dktkn), δs/s = (δR/R)/(d ln R/d ln s), δε0/ε0 = δft/ft).
 
+:func:`transfer` carries calibrated parameters over to another packing (another gradation, seed or
+specimen size) with 3 DEM runs per correction instead of a new search: measure, correct by the
+same scaling laws and the source calibration's slopes, measure again.
+
 :func:`scale_params` maps calibrated parameters to new targets (E, fc, ft,split at the same ν and
 fc/ft ratio exactly; a new fc/ft ratio or ν from the local slopes stored in the calibration).
 
@@ -54,7 +58,7 @@ import numpy as np
 from dem import material_tests as mt
 from dem.cpm import CpmParams
 
-__all__ = ["CalibrationError", "Targets", "targets_from_yaml", "Calibrator", "calibrate", "scale_params",
+__all__ = ["CalibrationError", "Targets", "targets_from_yaml", "Calibrator", "calibrate", "transfer", "scale_params",
            "write_calibration", "read_calibration", "run_stage", "STAGE"]
 
 STAGE = "calibration"
@@ -273,6 +277,61 @@ def calibrate(cal: Calibrator, targets: Targets, base: CpmParams | None = None, 
                 curves=dict(elastic=ve.curve, compression=vc.curve, split=vs.curve))
 
 
+def transfer(cal: Calibrator, targets: Targets, params: CpmParams, slopes: dict, tol: float = 0.02,
+             max_iter: int = 3) -> dict:
+    """Carry calibrated ``params`` (of another packing: another seed, gradation or specimen size)
+    over to the packing of ``cal`` with few DEM runs: measure E, ν, fc, ft,split (one elastic, one
+    compression, one splitting run), correct with the scaling laws of the module docstring — ktkn
+    by ``slopes["dnu_dktkn"]``, young ∝ E, the fc/ft,split lever by its calibrated slope (when
+    |d ln R/d ln lever| ≥ 0.2), ε0 ∝ ft,split — and measure again, until all four are within
+    ``tol`` or ``max_iter`` measurements were made.  The slopes are the source calibration's (local
+    derivatives of the model, assumed to carry over; the measured result says whether they did).
+    Returns the dict of :func:`calibrate` (``achieved`` = the last measurement, ``mode`` =
+    "transfer")."""
+    if not isinstance(params, CpmParams):
+        raise CalibrationError("transfer: params must be a CpmParams")
+    slopes = dict(slopes or {})
+    lever = slopes.get("lever", "s")
+    key = "dlnR_dlns" if lever == "s" else "dlnR_dlntanphi"
+    slope_R = slopes.get(key)
+    dnu = slopes.get("dnu_dktkn")
+    p = params
+    notes = []
+    lever_ok = slope_R is not None and math.isfinite(slope_R) and abs(slope_R) >= 0.2
+    for it in range(max_iter):
+        ve, vc, vs = cal.elastic(p), cal.compression(p), cal.split(p)
+        achieved = dict(E=ve.E, nu=ve.nu, fc=vc.peak_stress, ft_split=vs.ft_split,
+                        E_compression_slope=vc.E, strain_at_peak=vc.strain_at_peak)
+        rel = {k: achieved[k] / getattr(targets, k) - 1.0 for k in ("E", "nu", "fc", "ft_split")}
+        curves = dict(elastic=ve.curve, compression=vc.curve, split=vs.curve)
+        # done when all four are met, or E, nu, ft,split are and fc cannot be moved (no usable lever)
+        if all(abs(v) <= tol for v in rel.values()) or it == max_iter - 1 or (
+                not lever_ok and all(abs(rel[k]) <= tol for k in ("E", "nu", "ft_split"))):
+            if not lever_ok and abs(rel["fc"]) > tol and not notes:
+                notes.append(f"fc/ft_split {achieved['fc'] / achieved['ft_split']:.3f} vs target "
+                             f"{targets.fc / targets.ft_split:.3f}: the source calibration's lever {lever} is "
+                             f"insensitive (d ln R/d ln {lever} = {slope_R}); ratio kept")
+            break
+        young, ktkn, s, tan_phi = p.young, p.ktkn, _s_of(p), p.tan_phi
+        if abs(rel["nu"]) > 0.5 * tol and dnu and math.isfinite(dnu) and abs(dnu) > 1e-6:
+            ktkn = max(1e-3, ktkn + (targets.nu - ve.nu) / dnu)
+        young = young * targets.E / ve.E
+        R, R_t = vc.peak_stress / vs.ft_split, targets.fc / targets.ft_split
+        if abs(R / R_t - 1.0) > tol:  # (the scaling of fc with young·eps0 holds to ~1 %, measured)
+            if lever_ok:
+                step = max(-math.log(1.5), min(math.log(1.5), math.log(R_t / R) / slope_R))
+                if lever == "s":
+                    s = s * math.exp(step)
+                else:
+                    tan_phi = tan_phi * math.exp(step)
+        eps0 = p.eps0 * (targets.ft_split / vs.ft_split) / (young / p.young)
+        p = replace(p, young=young, ktkn=ktkn, tan_phi=tan_phi, eps0=eps0, sigma_t=s * young * eps0)
+    out_slopes = {**slopes, "E_per_young": achieved["E"] / p.young}
+    return dict(params=p, achieved=achieved, rel_error=rel, converged=all(abs(v) <= tol for v in rel.values()),
+                note="; ".join(notes), runs=cal.runs, history=list(cal.history), tol=tol, platens=cal.platens,
+                slopes=out_slopes, curves=curves, mode="transfer")
+
+
 def _ratio_search(cal, p, targets, lever, inner, max_iter, spts, start=None):
     """Safeguarded secant on log(lever) against log(fc/ft_split): one compression and one split
     run per iteration (first step at most ×1.12, then ×1.5; bisection in log once bracketed; a run
@@ -440,6 +499,8 @@ def write_calibration(out_h5, result: dict, targets: Targets, scatter: dict | No
         f.attrs["slopes"] = J(result["slopes"])
         f.attrs["history"] = J(result["history"])
         f.attrs["wall_s"] = float(result.get("wall_s", 0.0))
+        f.attrs["mode"] = str(result.get("mode", "search"))
+        f.attrs["n_spheres"] = J(result.get("n_spheres", {}))
         sc = scatter or {}
         f.attrs["runs_uncertainty"] = int(sc.get("runs", 0))
         f.attrs["per_seed"] = J(sc.get("per_seed", []))
@@ -462,17 +523,31 @@ def read_calibration(path) -> dict:
         d["runs_uncertainty"] = int(f.attrs["runs_uncertainty"])
         d["converged"] = bool(f.attrs["converged"])
         d["wall_s"] = float(f.attrs["wall_s"])
+        d["mode"] = str(f.attrs.get("mode", "search"))
+        d["n_spheres"] = json.loads(f.attrs.get("n_spheres", "{}"))
     d["params"] = CpmParams(**d["cpm_params"])
     d["targets"] = Targets(**d["targets"])
     return d
 
 
 def run_stage(out_h5, targets: Targets | str, seeds=(1,), sizes=None, base: dict | None = None, tol: float = 0.02,
-              prism_dims=None, disc_dims=None, run_kw=None, log=None, platens: str = "fixed") -> dict:
+              prism_dims=None, disc_dims=None, run_kw=None, log=None, platens: str = "fixed",
+              gradation_h5=None, transfer_from=None, solid_fraction=None) -> dict:
     """The calibration stage: calibrate on the first seed's specimens, measure the scatter on the
     others, write ``out_h5``.  targets: a Targets or a material YAML path; platens: the uniaxial
-    platens' lateral restraint ("fixed" or "free", see :class:`Calibrator`).  Returns the result
-    dict (with ``scatter``)."""
+    platens' lateral restraint ("fixed" or "free", see :class:`Calibrator`).
+
+    sizes: a size spec or its dict (:func:`dem.packing.size_spec`; default uniform 10 mm); a graded
+    dict (``{"dmin_mm": ..}``) needs ``gradation_h5`` (a gradation stage file: the combined curve).
+    Specimen sizes: ``prism_dims``/``disc_dims`` [m], else the defaults of :mod:`dem.material_tests`
+    for uniform spheres and :func:`dem.material_tests.specimen_dims_for` (3 x the top size) for a
+    graded spec.  transfer_from: a calibration stage file whose parameters are carried over to these
+    specimens by :func:`transfer` (3 DEM runs per correction) instead of the full search.
+    solid_fraction: the specimens' packing target (None: :func:`dem.packing.pack`'s default).
+    Returns the result dict (with ``scatter``)."""
+    from dem.packing import size_spec
+    from dem.sizes import GradedSizes, UniformSizes
+
     inputs = []
     if not isinstance(targets, Targets):
         inputs.append(str(targets))
@@ -480,15 +555,34 @@ def run_stage(out_h5, targets: Targets | str, seeds=(1,), sizes=None, base: dict
     seeds = [int(s) for s in seeds]
     if not seeds or any(s < 0 for s in seeds):
         raise CalibrationError(f"seeds: need at least one non-negative seed, got {seeds!r}")
-    b = mt.params_from_dict(base)
+    spec = UniformSizes(0.010) if sizes is None else size_spec(sizes, gradation_h5)
+    if gradation_h5 is not None:
+        inputs.append(str(gradation_h5))
+    if isinstance(spec, GradedSizes) and (prism_dims is None or disc_dims is None):
+        auto_prism, auto_disc = mt.specimen_dims_for(spec)
+        prism_dims = prism_dims or auto_prism
+        disc_dims = disc_dims or auto_disc
+    src = None
+    if transfer_from is not None:
+        src = read_calibration(transfer_from)
+        inputs.append(str(transfer_from))
+    b = src["params"] if src is not None else mt.params_from_dict(base)
     t0 = time.perf_counter()
     specs = []
     for sd in seeds:
-        pr = mt.specimen("compression", sizes, sd, prism_dims)
-        dk = mt.specimen("split", sizes, sd, disc_dims)
+        kw = {"relax": True} if solid_fraction is None else {"solid_fraction": float(solid_fraction)}
+        pr = mt.specimen("compression", spec, sd, prism_dims, **kw)
+        dk = mt.specimen("split", spec, sd, disc_dims, **kw)
+        if sd == seeds[0]:
+            phis = dict(prism=float(pr.metrics.get("target_solid_fraction", float("nan"))),
+                        disc=float(dk.metrics.get("target_solid_fraction", float("nan"))))
         specs.append((sd, (pr.positions, pr.radii), (dk.positions, dk.radii)))
     cal = Calibrator(specs[0][1], specs[0][2], run_kw, log, platens=platens)
-    res = calibrate(cal, targets, b, tol=tol)
+    if src is not None:
+        res = transfer(cal, targets, b, src["slopes"], tol=tol)
+        res["note"] = "; ".join(x for x in (f"transferred from {transfer_from}", res.get("note", "")) if x)
+    else:
+        res = calibrate(cal, targets, b, tol=tol)
     scatter = (seed_scatter(res["params"], specs[1:], res["slopes"], targets, run_kw, platens=platens)
                if len(specs) > 1 else {})
     # the calibration seed's own verification joins the per-seed table
@@ -500,8 +594,13 @@ def run_stage(out_h5, targets: Targets | str, seeds=(1,), sizes=None, base: dict
         scatter.update(scatter_stats(scatter["per_seed"], res["params"], res["slopes"]))
     res["wall_s"] = time.perf_counter() - t0
     res["scatter"] = scatter
-    meta = dict(seeds=seeds, sizes=sizes if sizes is not None else {"diameter_mm": 10.0}, base=b.as_dict(), tol=tol,
-                platens=platens,
+    res["n_spheres"] = dict(prism=int(len(specs[0][1][1])), disc=int(len(specs[0][2][1])),
+                            prism_solid_fraction_target=phis["prism"], disc_solid_fraction_target=phis["disc"])
+    meta = dict(seeds=seeds, sizes=(spec.describe() if isinstance(spec, GradedSizes) else
+                                   sizes if sizes is not None else {"diameter_mm": 10.0}),
+                base=b.as_dict(), tol=tol, platens=platens, mode=res.get("mode", "search"),
+                solid_fraction=solid_fraction,
+                transfer_from=str(transfer_from) if transfer_from is not None else None,
                 prism_dims=list(prism_dims or mt.PRISM), disc_dims=list(disc_dims or mt.DISC))
     write_calibration(out_h5, res, targets, scatter, meta, inputs)
     return res

@@ -79,6 +79,14 @@ def _add_calibrate(sub):
                    help="compression prism (default 105 105 210)")
     p.add_argument("--disc-mm", type=float, nargs=2, default=None, metavar=("D", "L"),
                    help="splitting disc (default 100 50)")
+    p.add_argument("--gradation", default=None, metavar="H5",
+                   help="graded spheres: a gradation stage file (the combined sieve curve, python -m gradation "
+                        "combine); specimens default to 3 x the top sphere size (ASTM C31/C192)")
+    p.add_argument("--dmin-mm", type=float, default=4.75,
+                   help="with --gradation: smallest resolved sphere, finer material is matrix (default 4.75)")
+    p.add_argument("--transfer-from", default=None, metavar="H5",
+                   help="carry this calibration's parameters over to these specimens (3 DEM runs per "
+                        "correction) instead of the full search")
     _common(p)
     p.set_defaults(func=handler, command="calibrate")
 
@@ -170,16 +178,24 @@ def _run_calibrate(args) -> dict:
     for opt, v in (("--prism-mm", args.prism_mm), ("--disc-mm", args.disc_mm)):
         if v is not None and not all(math.isfinite(x) and x > 2 * args.packing_size for x in v):
             raise _Bad(f"--{opt[2:]}: sizes must exceed two sphere diameters ({2 * args.packing_size} mm), got {v}")
+    for opt, v in (("--gradation", args.gradation), ("--transfer-from", args.transfer_from)):
+        if v is not None and not os.path.isfile(v):
+            raise _Bad(f"{opt}: no such file {v!r}")
+    if not (math.isfinite(args.dmin_mm) and args.dmin_mm > 0):
+        raise _Bad(f"--dmin-mm: must be a positive size, got {args.dmin_mm!r}")
+    sizes = {"dmin_mm": args.dmin_mm} if args.gradation else {"diameter_mm": args.packing_size}
     run_kw = {"threads": args.threads} if args.threads else {}
     log = None if args.json else (lambda r: print(f"  run {r['run']:2d} {r['test']:<11s} {r['steps']:6d} steps "
                                                   f"{r['wall_s']:6.1f} s", file=sys.stderr, flush=True))
-    res = cb.run_stage(args.out, args.targets, seeds=args.seeds, sizes={"diameter_mm": args.packing_size}, base=base,
+    res = cb.run_stage(args.out, args.targets, seeds=args.seeds, sizes=sizes, base=base,
+                       gradation_h5=args.gradation, transfer_from=args.transfer_from,
                        tol=args.tol, prism_dims=tuple(x * 1e-3 for x in args.prism_mm) if args.prism_mm else None,
                        disc_dims=tuple(x * 1e-3 for x in args.disc_mm) if args.disc_mm else None,
                        run_kw=run_kw, log=log, platens=args.platens)
     sc = res["scatter"]
     return dict(cpm_params=res["params"].as_dict(), targets=targets.as_dict(), achieved=res["achieved"],
                 rel_error=res["rel_error"], converged=res["converged"], runs=res["runs"],
+                mode=res.get("mode", "search"), n_spheres=res.get("n_spheres"),
                 runs_uncertainty=sc.get("runs", 0), wall_s=res["wall_s"], per_seed=sc.get("per_seed", []),
                 param_rel_sd=sc.get("param_rel_sd"), macro_cv=sc.get("macro_cv"))
 
@@ -198,7 +214,7 @@ def _print_human(cmd, s):
                   f"at strain {s['strain_at_peak']:.3g}, {s['n_spheres']} spheres, {s['n_bonds']} bonds, "
                   f"{s['steps']} steps, {s['wall_s']:.1f} s")
     else:
-        print(f"calibration: {s['runs']} DEM runs (+{s['runs_uncertainty']} for the seed scatter), "
+        print(f"calibration ({s.get('mode', 'search')}): {s['runs']} DEM runs (+{s['runs_uncertainty']} for the seed scatter), "
               f"converged={s['converged']}, {s['wall_s']:.0f} s")
         for k, unit, f in (("E", "GPa", 1e-9), ("nu", "", 1.0), ("fc", "MPa", 1e-6), ("ft_split", "MPa", 1e-6)):
             print(f"  {k:9s} target {s['targets'][k] * f:8.4g} {unit:3s} achieved {s['achieved'][k] * f:8.4g} "

@@ -441,7 +441,7 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             # where the first macro-crack opens (κ past the open threshold): at the tension face in
             # flexure, under a bearing in punching; mere onset damage under a roller does not count
             b = int(np.argmax(kap))
-            state["first"] = (float(bx[b]), float(bz[b] / D))
+            state["first"] = (float(bx[b]), float(bz[b] / D), float(P))
         for k, val in (("time_s", sim.time), ("load_N", P), ("crosshead_m", u), ("deflection_m", defl),
                        ("load_point_deflection_m", lpd),
                        ("cmod_m", cmod), ("support_N", Rsum), ("kappa_max_rel", kmax),
@@ -498,7 +498,8 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     validity = fa.check_validity(
         crack, k_at_peak, np.concatenate([x_sup, x_nose]) - xm, max(cfg.support_diameter_mm, cfg.nose_diameter_mm) * 0.5e-3
         if cyl is not None else cfg.glued_zone_mm * 0.5e-3,
-        state["first"][0] if state["first"] else None, state["first"][1] if state["first"] else None)
+        state["first"][0] if state["first"] else None, state["first"][1] if state["first"] else None,
+        first_crack_load_fraction=state["first"][2] / peak[0] if state["first"] and peak[0] > 0 else None)
     snap_k = np.array(snaps_k)
     heights = np.zeros(len(snaps_t))
     onset = float("nan")

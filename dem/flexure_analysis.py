@@ -179,6 +179,8 @@ def check_validity(
     first_crack_x_m: float | None,
     first_crack_z_rel: float | None,
     min_height_fraction: float = 0.5,
+    first_crack_load_fraction: float | None = None,
+    carried_fraction: float = 0.8,
 ) -> ValidityResult:
     """Classify the failure of a flexure run.
 
@@ -196,7 +198,12 @@ def check_validity(
     first_crack_x_m, first_crack_z_rel : where the first macro-crack opened (the first bond past the
         open-crack threshold; x from mid-span, z as a fraction of the depth from the bottom face),
         None when none did.  Onset damage under a roller is common and harmless; a macro-crack
-        that opens there first is a bearing failure.
+        that opens there first is a bearing failure -- unless the beam then carried on: with
+        ``first_crack_load_fraction`` (load when it opened / peak load) below ``carried_fraction``
+        (the beam took at least 1/0.8 = 1.25 x that load afterwards) and the main crack a flexural
+        one away from that bearing, the local crack was seating damage under a coarse particle,
+        not the failure (reported in ``reasons``, the run stays valid).  Without the load fraction
+        the strict rule applies.
     """
     reasons = []
     near = False
@@ -208,11 +215,18 @@ def check_validity(
     if first_crack_x_m is not None and first_crack_z_rel is not None:
         d = np.min(np.abs(np.asarray(bearing_x_m, float) - first_crack_x_m))
         if d <= bearing_radius_m and first_crack_z_rel > 0.25:
-            near = True
-            reasons.append(
-                f"first crack at x = {first_crack_x_m * 1e3:.1f} mm, {first_crack_z_rel:.2f} of the depth up, "
-                f"within {bearing_radius_m * 1e3:.1f} mm of a bearing: local bearing failure"
-            )
+            carried = (first_crack_load_fraction is not None and first_crack_load_fraction < carried_fraction
+                       and crack.found and crack.height_fraction >= min_height_fraction
+                       and abs(crack.x_m - first_crack_x_m) > bearing_radius_m)
+            where = (f"first crack at x = {first_crack_x_m * 1e3:.1f} mm, {first_crack_z_rel:.2f} of the depth up, "
+                     f"within {bearing_radius_m * 1e3:.1f} mm of a bearing")
+            if carried:
+                reasons.append(f"note: {where} at {100 * first_crack_load_fraction:.0f} % of the peak load; the beam "
+                               f"carried on to a flexural crack at x = {crack.x_m * 1e3:.1f} mm (local seating damage, "
+                               "not the failure)")
+            else:
+                near = True
+                reasons.append(f"{where}: local bearing failure")
     if not crack.found:
         reasons.append("no macro-crack found")
     elif crack.height_fraction < min_height_fraction:
@@ -225,4 +239,6 @@ def check_validity(
         mode = "no_crack"
     else:
         mode = "flexural"
+    if mode == "flexural":  # notes only: a valid run lists no reasons against it
+        reasons = [r for r in reasons if r.startswith("note:")]
     return ValidityResult(mode == "flexural", mode, reasons, float(max_kappa_rel_at_peak), near)

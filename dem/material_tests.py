@@ -468,12 +468,34 @@ PLATENS = ("free", "fixed")
 DISC = (0.100, 0.050)
 
 
-def specimen(test: str, sizes=None, seed: int = 0, dims=None, cylinder: bool = False, **pack_kw):
+#: standard cylinder diameters [m] for specimens of a graded packing (:func:`specimen_dims_for`)
+CYLINDER_DIAMETERS_M = (0.100, 0.150, 0.200, 0.250, 0.300)
+
+
+def specimen_dims_for(spec) -> tuple[tuple, tuple]:
+    """Prism (W, W, 2W) and disc (D, D/2) dimensions [m] for the material tests of a size spec:
+    D the smallest standard cylinder diameter of :data:`CYLINDER_DIAMETERS_M` at least 3 x the
+    largest sphere (ASTM C31/C192: the cylinder diameter at least 3 x the nominal maximum size of
+    the coarse aggregate; the top sphere size bounds that size from above).  The prism has the
+    cylinder's diameter as side and its 2:1 slenderness."""
+    need = 3.0 * float(spec.d_max)
+    D = next((d for d in CYLINDER_DIAMETERS_M if d >= need - 1e-12), None)
+    if D is None:
+        raise MaterialTestError(f"the largest sphere ({1e3 * spec.d_max:g} mm) needs a specimen over "
+                                f"{1e3 * CYLINDER_DIAMETERS_M[-1]:g} mm (3 x the top size)")
+    return (D, D, 2.0 * D), (D, 0.5 * D)
+
+
+def specimen(test: str, sizes=None, seed: int = 0, dims=None, cylinder: bool = False, relax: bool = False,
+             **pack_kw):
     """Pack the specimen of ``test`` with ``dem.packing.pack`` (same size spec as the beam).
 
     sizes: a size spec or a dict for :func:`dem.packing.size_spec` (default uniform 10 mm);
     dims: (W, W, H) of the prism, (D, H) of a cylinder/disc [m]; pack_kw: for ``pack``
-    (e.g. ``solid_fraction``).
+    (e.g. ``solid_fraction``).  relax: when no ``solid_fraction`` is given and the packing's
+    default target cannot be reached in this container (walls loosen a packing of large spheres
+    in a small specimen), retry 0.02 lower, down to 0.55 (the target used is in the packing's
+    ``target_solid_fraction`` metric).
     Returns a :class:`dem.packing.Packing`.
     """
     from dem.packing import Box, Cylinder, pack, size_spec
@@ -489,7 +511,18 @@ def specimen(test: str, sizes=None, seed: int = 0, dims=None, cylinder: bool = F
     else:
         W, B, H = PRISM if dims is None else dims
         shape = Box(W, B, H)
-    return pack(shape, spec, seed, **pack_kw)
+    if not relax or pack_kw.get("solid_fraction") is not None:
+        return pack(shape, spec, seed, **pack_kw)
+    from dem.packing import PackingError, _default_fraction
+
+    phi = _default_fraction(spec)
+    while True:
+        try:
+            return pack(shape, spec, seed, solid_fraction=phi, **pack_kw)
+        except PackingError:
+            if phi - 0.02 < 0.55 - 1e-9:
+                raise
+            phi = round(phi - 0.02, 4)
 
 
 def run_test(test: str, positions, radii, params: CpmParams, shape_kind: str = "box", **kw):

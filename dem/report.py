@@ -678,19 +678,24 @@ def _section_mixes(sweep: Path | None) -> str:
         raise ReportError(f"{sweep}: not a readable mix sweep ({exc})") from None
     rows = []
     for r in sw["rows"]:
-        rows.append([r["mix"], _n(r["wc"], 3), _n(r.get("fm_fine"), 2), _n(r["fm_combined"], 2), _n(r["fc_target_MPa"], 2),
+        rows.append([r["mix"], _e(r.get("grading") or "—"), _n(r["wc"], 3), _n(r.get("fm_fine"), 2), _n(r["fm_combined"], 2), _n(r["fc_target_MPa"], 2),
                      _n(r["fc_model_MPa"], 2), _n(r["ft_split_MPa"], 3), _n(r["E_GPa"], 2), _n(r["GF_N_per_m"], 1),
                      _n(r["volume_m3"], 3) + ("" if r["volume_ok"] else " (flagged)"),
                      f"{_n(r['R_mean_MPa'], 3)} ± {_n(r['R_sd_MPa'], 3)} ({r['n_valid']}/{r['n']})",
                      _n(r["R_similarity_MPa"], 3),
                      f"{100 * r['R_change_vs_base']:+.2f} %" if _finite(r["R_change_vs_base"]) else "—"])
-    head = ["mix", "w/c", "FM fine", "FM combined", "fc target MPa", "fc model MPa", "ft,split MPa", "E GPa",
+    head = ["mix", "grading", "w/c", "FM fine", "FM combined", "fc target MPa", "fc model MPa", "ft,split MPa", "E GPa",
             "GF N/m", "abs. volume m³", "R DEM MPa (mean ± s.d., valid/n)", "R similarity MPa", "change vs base"]
     note = ('<p class="note">Each mix: targets from its w/c (Abrams, A calibrated on the base mix '
             f'<code>{_e(sw["base"])}</code>) and fib MC2010, the calibrated CPM parameters scaled to them without a DEM '
             'run (dem.whatif), the base specimen\'s beam over packing seeds. R DEM counts valid runs (a flexural '
-            'crack) only; R similarity = R_base·ft,split/ft,split,base, the CPM model\'s stress scaling. The '
-            'uniform sphere model does not see the gradation (same spheres for every sand).</p>')
+            'crack) only; R similarity = R_base·ft,split/ft,split,base, the CPM model\'s stress scaling within one '
+            'packing. ' + (
+                'Packing model <code>graded</code>: spheres from each mix\'s combined sieve curve; mixes whose '
+                'resolved size distributions agree share a grading (its packings and its calibration, the base '
+                'grading\'s searched, the others transferred from it).' if any(r.get("model") == "graded" for r in sw["rows"])
+                else 'Packing model <code>uniform</code>: it does not see the gradation (same spheres for every '
+                     'aggregate).') + '</p>')
     return _img(figure_for(sweep, ".png"), "mix sweep") + _table(head, rows) + note
 
 

@@ -32,6 +32,19 @@ writing one HDF5 stage file with :mod:`stageio`:
    the mix's parameters, one run per packing seed — :func:`dem.flexure.run_stage` with the
    parameters file as ``material_h5``.
 
+   Packing models: ``uniform`` (the seed's 10 mm spheres: one packing and one calibration for every
+   mix, so a gradation change cannot change the beam) and ``graded`` (spheres from the mix's
+   combined sieve curve above ``dmin_mm``, :func:`resolved_sizes`).  With ``graded``, mixes whose
+   resolved size distributions agree within :data:`GRADING_TOL_PP` (:func:`psd_difference_pp`)
+   share a *grading* (:func:`grading_groups`): its beam packings and its calibration on material
+   specimens sized 3 x the top sphere (:func:`dem.material_tests.specimen_dims_for`).  The base
+   grading is calibrated by the full search, every other grading by
+   :func:`dem.calibration.transfer` from it (3 DEM runs per correction), and the mix's parameters
+   are then scaled from its grading's calibration as above.  The relations of step 1 give the same
+   material targets for every aggregate (Abrams and MC2010 depend on w/c and fc only), so a
+   gradation what-if acts through the particle structure of the beam against that of the material
+   specimens: the size effect the DEM resolves, not a change of the concrete's strength.
+
 4. **sweep** (:func:`run_sweep_stage`, stage ``mix_sweep``): per mix the mean ± sample standard
    deviation of the flexural strength over the seeds (valid runs — flexural failure — only), the
    similarity expectation R_base · ft,split/ft,split,base (every stress of the CPM model scales
@@ -44,7 +57,8 @@ Units: SI inside (Pa, m); MPa, GPa, kg/m³, mm in the table columns, names carry
 Public API: :class:`Mix`, :class:`MixTableError`, :func:`read_mixes`, :func:`mix_volume`,
 :func:`mix_targets_dict`, :func:`run_targets_stage`, :func:`read_targets`, :func:`scaled_params`,
 :func:`run_params_stage`, :func:`read_params`, :func:`beam_stats`, :func:`sweep_rows`,
-:func:`run_sweep_stage`, :func:`read_sweep`.
+:func:`run_sweep_stage`, :func:`read_sweep`; graded packings: :func:`combined_gradation`,
+:func:`resolved_sizes`, :func:`psd_difference_pp`, :func:`grading_groups`, :data:`GRADING_TOL_PP`.
 """
 from __future__ import annotations
 
@@ -65,7 +79,8 @@ from dem import mixdesign as md
 __all__ = ["Mix", "MixTableError", "read_mixes", "mix_volume", "mix_targets_dict", "run_targets_stage",
            "read_targets", "scaled_params", "run_params_stage", "read_params", "beam_stats", "sweep_rows",
            "run_sweep_stage", "read_sweep", "STAGE_TARGETS", "STAGE_PARAMS", "STAGE_SWEEP", "ANCHORS",
-           "FC_RATIO_MODES", "REQUIRED_COLUMNS", "OPTIONAL_COLUMNS"]
+           "FC_RATIO_MODES", "REQUIRED_COLUMNS", "OPTIONAL_COLUMNS", "MODELS", "GRADING_TOL_PP",
+           "combined_gradation", "resolved_sizes", "psd_difference_pp", "grading_groups"]
 
 STAGE_TARGETS = "mix_targets"
 STAGE_PARAMS = "mix_params"
@@ -205,6 +220,76 @@ def read_mixes(path, root=None, check_files: bool = True) -> dict[str, Mix]:
             vals[col] = str(p)
         vals["notes"] = r.get("notes", "") or ""
         out[name] = Mix(**vals)
+    return out
+
+
+# ------------------------------------------------------------------------------ graded packings
+#: mixes share a graded packing (and its calibration) when the mass distributions of their resolved
+#: DEM sizes differ by less than this, in percentage points of the cumulative mass at any size: the
+#: smallest single-operator standard deviation of a coarse-aggregate sieve analysis's percent passing
+#: in ASTM C136/C136M-14 Table 2 (0.27-0.32 % at the ends of the curve) -- a difference a repeated
+#: sieve analysis of the same aggregate would show is no different aggregate.
+GRADING_TOL_PP = 0.3
+MODELS = ("uniform", "graded")
+def combined_gradation(mix: Mix):
+    """The mix's combined gradation (``gradation.combine`` of its two sieve analyses in the
+    proportions fine_kg_m3 : coarse_kg_m3), computed in memory from the sieve tables."""
+    import gradation
+    from gradation.combine import combine
+
+    try:
+        fine = gradation.analyze(mix.fine_sieve)
+        coarse = gradation.analyze(mix.coarse_sieve)
+    except ValueError as exc:
+        raise MixTableError(f"mix {mix.name!r}: {exc}") from None
+    return combine([fine, coarse], [mix.fine_kg_m3, mix.coarse_kg_m3], name=f"{mix.name} combined")
+
+
+def resolved_sizes(mix: Mix, dmin_mm: float = 4.75, scale: float = 1.0, sampling: str = "mass-log"):
+    """The graded DEM size specification of ``mix`` (:func:`dem.sizes.graded_from_curve` of its
+    combined gradation above ``dmin_mm``; finer material is matrix)."""
+    from dem.sizes import graded_from_curve
+
+    c = combined_gradation(mix)
+    return graded_from_curve(c.sieve_mm, c.percent_passing, dmin_mm=dmin_mm, scale=scale, sampling=sampling,
+                             source=f"mix {mix.name!r}")
+
+
+def psd_difference_pp(a, b) -> float:
+    """Largest difference (percentage points) between the cumulative mass distributions of two
+    :class:`dem.sizes.GradedSizes`, over the union of their interval edges (exact for the
+    piecewise distributions: between edges both are monotone in the same intervals)."""
+    def cdf(g, d):
+        e = np.asarray(g.edges, float)
+        c = np.concatenate([[0.0], np.cumsum(g.mass_fractions)])
+        return np.interp(np.log(d), np.log(e), c, left=0.0, right=1.0)
+
+    d = np.unique(np.concatenate([a.edges, b.edges]))
+    return float(100.0 * np.max(np.abs(cdf(a, d) - cdf(b, d))))
+
+
+def grading_groups(mixes: Mapping[str, Mix], base: str, dmin_mm: float = 4.75, scale: float = 1.0,
+                   tol_pp: float = GRADING_TOL_PP) -> dict[str, str]:
+    """Which mixes share a graded packing: ``{mix: representative}``.  The base mix represents its
+    own group; every other mix (in table order) joins the first representative whose resolved size
+    distribution is within ``tol_pp`` (:func:`psd_difference_pp`) of its own, or represents a new
+    group.  A w/c change that moves a little sand (the ACI 211.1 way) keeps the base packing; a
+    different coarse aggregate gets its own."""
+    if base not in mixes:
+        raise MixTableError(f"grading groups: base mix {base!r} is not a mix ({', '.join(mixes)})")
+    specs = {n: resolved_sizes(m, dmin_mm, scale) for n, m in mixes.items()}
+    reps = [base]
+    out = {base: base}
+    for n in mixes:
+        if n == base:
+            continue
+        for r in reps:
+            if psd_difference_pp(specs[n], specs[r]) < tol_pp:
+                out[n] = r
+                break
+        else:
+            reps.append(n)
+            out[n] = n
     return out
 
 
@@ -436,7 +521,8 @@ def sweep_rows(entries: Iterable[Mapping], base: str) -> list[dict]:
                    R_mean_MPa=st["mean_MPa"], R_sd_MPa=st["sd_MPa"], n=st["n"], n_valid=st["n_valid"],
                    R_seeds_MPa=[r["R_MPa"] for r in st["per_seed"]],
                    modes=sorted({r["mode"] for r in st["per_seed"]}),
-                   aggregates=_aggregates_key(e.get("fine"), e.get("coarse")))
+                   aggregates=_aggregates_key(e.get("fine"), e.get("coarse")),
+                   model=str(e.get("model", "")), grading=str(e.get("grading", "")))
         rows.append(row)
     names = [r["mix"] for r in rows]
     if base not in names:
@@ -451,7 +537,7 @@ def sweep_rows(entries: Iterable[Mapping], base: str) -> list[dict]:
     return rows
 
 
-_CSV_COLS = ["mix", "wc", "fm_fine", "fm_combined", "fc_target_MPa", "fc_model_MPa", "ft_split_MPa", "E_GPa",
+_CSV_COLS = ["mix", "model", "grading", "wc", "fm_fine", "fm_combined", "fc_target_MPa", "fc_model_MPa", "ft_split_MPa", "E_GPa",
              "GF_N_per_m", "GF_ratio_target", "GF_ratio_model", "volume_m3", "volume_ok", "n", "n_valid",
              "R_mean_MPa", "R_sd_MPa", "R_similarity_MPa", "R_vs_similarity", "R_change_vs_base",
              "fct_fl_mc2010_MPa", "modes", "R_seeds_MPa"]
@@ -469,13 +555,15 @@ def _fmt(v, nd=3):
 
 def sweep_markdown(rows: list[dict], base: str) -> str:
     """The sweep as a markdown table (strength mean ± s.d. over valid seeds)."""
-    out = [f"# Mix what-ifs: flexural strength (ASTM C78) of the base specimen's beam, base mix `{base}`", "",
-           "| mix | w/c | FM fine | FM combined | fc target MPa | fc model MPa | ft,split MPa | E GPa | GF N/m | "
+    model = rows[0].get("model", "") if rows else ""
+    out = [f"# Mix what-ifs: flexural strength (ASTM C78) of the base specimen's beam, base mix `{base}`"
+           + (f", packing model `{model}`" if model else ""), "",
+           "| mix | grading | w/c | FM fine | FM combined | fc target MPa | fc model MPa | ft,split MPa | E GPa | GF N/m | "
            "abs. volume m³ | R DEM MPa (mean ± s.d., valid/n) | R similarity MPa | DEM vs similarity | change vs base |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         vol = f"{r['volume_m3']:.3f}" + ("" if r["volume_ok"] else " (flagged)")
-        out.append(f"| {r['mix']} | {r['wc']:.3f} | {_fmt(r['fm_fine'], 2)} | {_fmt(r['fm_combined'], 2)} | "
+        out.append(f"| {r['mix']} | {r.get('grading') or '—'} | {r['wc']:.3f} | {_fmt(r['fm_fine'], 2)} | {_fmt(r['fm_combined'], 2)} | "
                    f"{r['fc_target_MPa']:.2f} | {r['fc_model_MPa']:.2f} | {r['ft_split_MPa']:.3f} | {r['E_GPa']:.2f} | "
                    f"{r['GF_N_per_m']:.1f} | {vol} | {_fmt(r['R_mean_MPa'], 3)} ± {_fmt(r['R_sd_MPa'], 3)} "
                    f"({r['n_valid']}/{r['n']}) | {_fmt(r['R_similarity_MPa'], 3)} | "
@@ -483,7 +571,9 @@ def sweep_markdown(rows: list[dict], base: str) -> str:
     out += ["", "R DEM: valid runs only (a flexural crack in the middle third); R similarity = R_base · "
             "ft,split/ft,split,base, what the CPM model's stress scaling predicts; fc model: the fc the scaled "
             "model has (the calibrated fc/ft,split ratio kept). A mix whose absolute volume is off 1 m³ by more "
-            "than 2 % is flagged, not refused."]
+            "than 2 % is flagged, not refused. grading: the mix whose graded packing and calibration the row uses "
+            "(graded model: mixes whose resolved size distributions agree within "
+            f"{GRADING_TOL_PP:g} percentage points share one); the similarity expectation holds within one grading only."]
     return "\n".join(out) + "\n"
 
 

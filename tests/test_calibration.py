@@ -127,3 +127,38 @@ def test_calibrator_platens_and_end_restraint_raises_compressive_strength(tiny):
     assert fixed.peak_stress > 1.05 * free.peak_stress
     with pytest.raises(mt.MaterialTestError, match="platen_restraint"):
         mt.uniaxial_test(*tiny[0], p, "compression", platen_restraint="sticky")
+
+
+def test_transfer_undoes_a_pure_rescaling_in_one_correction(tiny):
+    """transfer() starting from parameters off the truth by factors the scaling laws cover exactly
+    (young x1.5, eps0 x0.7 with s kept) lands back on the truth after one correction: E ∝ young,
+    ft,split ∝ young·eps0 (independent expectation: the truth's own measurement; the strengths scale
+    to within ~1 % -- measured here 0.3 % for ft,split and 0.8 % for fc -- E exactly)."""
+    truth = CpmParams(young=20e9, ktkn=0.24, eps0=1.2e-4, sigma_t=0.5 * 20e9 * 1.2e-4)
+    t = _measure(tiny, truth)
+    off = replace(truth, young=1.5 * truth.young, eps0=0.7 * truth.eps0, sigma_t=0.5 * 1.5 * truth.young * 0.7 * truth.eps0)
+    cal = cb.Calibrator(*tiny)
+    res = cb.transfer(cal, t, off, slopes={"dnu_dktkn": -0.3, "lever": "s", "dlnR_dlns": 0.5}, tol=0.02)
+    assert res["mode"] == "transfer"
+    assert res["runs"] == 6  # one measurement, one correction, one measurement that is within tol
+    assert res["converged"], res["rel_error"]
+    assert res["params"].young == pytest.approx(truth.young, rel=1e-5)
+    assert res["params"].ktkn == truth.ktkn and res["params"].sigma_t / (res["params"].young * res["params"].eps0) \
+        == pytest.approx(0.5, rel=1e-12)  # nu and fc/ft,split were within tol: ktkn and s untouched
+    assert res["params"].eps0 == pytest.approx(truth.eps0, rel=5e-3)
+    assert abs(res["rel_error"]["E"]) < 1e-5 and abs(res["rel_error"]["nu"]) < 1e-5
+    for k in ("fc", "ft_split"):
+        assert abs(res["rel_error"][k]) < 0.015, (k, res["rel_error"])
+
+
+def test_graded_calibration_stage_sizes_specimens_by_the_top_size(tmp_path):
+    from dem.sizes import GradedSizes
+    import numpy as np
+
+    g = GradedSizes(edges=np.array([0.00475, 0.0095, 0.0375]), mass_fractions=np.array([0.4, 0.6]), q=4.0,
+                    mass_fraction_resolved=0.7, dmin_real=0.00475)
+    assert mt.specimen_dims_for(g) == ((0.15, 0.15, 0.3), (0.15, 0.075))  # 3 x 37.5 = 112.5 -> 150 mm
+    g2 = replace(g, edges=np.array([0.00475, 0.0095, 0.025]))
+    assert mt.specimen_dims_for(g2)[0] == (0.1, 0.1, 0.2)  # 3 x 25 = 75 -> 100 mm
+    with pytest.raises(mt.MaterialTestError, match="3 x the top size"):
+        mt.specimen_dims_for(replace(g, edges=np.array([0.00475, 0.0095, 0.12])))

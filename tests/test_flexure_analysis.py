@@ -70,3 +70,25 @@ def test_validity_accepts_flexural_crack_and_flags_crack_at_support():
     assert ok.valid and ok.mode == "flexural"
     bad = check_validity(crack, 25.0, bearings, 0.01, first_crack_x_m=0.222, first_crack_z_rel=0.5)
     assert not bad.valid and bad.mode == "bearing" and bad.crack_start_near_bearing
+
+
+def test_validity_a_local_crack_under_a_bearing_that_the_beam_carried_on_past_is_no_failure():
+    """A first macro-crack under a loading nose at 46 % of the peak, then a full-depth flexural crack
+    30 mm away in the middle third: seating damage under a coarse particle, the run is valid (with a
+    note); the same crack opening at 95 % of the peak, or where the main crack then runs, is a
+    bearing failure."""
+    x = np.linspace(-0.2, 0.2, 401)
+    z = np.tile(np.linspace(0, 0.1, 11), 41)[:401]
+    open_ = (np.abs(x - 0.045) < 0.01) & (z < 0.08)
+    crack = locate_main_crack(x, z, open_, 0.0, 0.1, 0.01)
+    bearings = np.array([-0.225, -0.075, 0.075, 0.225])
+    ok = check_validity(crack, 25.0, bearings, 0.015, 0.077, 0.95, first_crack_load_fraction=0.46)
+    assert ok.valid and ok.mode == "flexural" and not ok.crack_start_near_bearing
+    assert ok.reasons and ok.reasons[0].startswith("note:") and "46 %" in ok.reasons[0]
+    late = check_validity(crack, 25.0, bearings, 0.015, 0.077, 0.95, first_crack_load_fraction=0.95)
+    assert not late.valid and late.mode == "bearing"
+    there = check_validity(crack, 25.0, bearings, 0.015, 0.050, 0.95, first_crack_load_fraction=0.46)
+    assert there.valid  # 50 mm: not within 15 mm of a bearing at all
+    crack2 = locate_main_crack(x, z, (np.abs(x - 0.065) < 0.01) & (z < 0.08), 0.0, 0.1, 0.01)
+    same = check_validity(crack2, 25.0, bearings, 0.015, 0.070, 0.95, first_crack_load_fraction=0.46)
+    assert not same.valid and same.mode == "bearing"  # the main crack runs from where it opened

@@ -1,9 +1,12 @@
 """Mix what-ifs in the workflow (issue 8), driven through Snakemake's Python API (snakemake.api).
 
 One real run of the mix rules on the smoke scenario's tiny beam (its 2 mixes and a coarser sand, 1 packing seed, a
-one-seed calibration), then one mix's water content is changed in its mix table and a dry run of
-the same API says which jobs would run: exactly that mix's targets, parameters and beam, and the
-sweep; no gradation, no packing, no calibration, nothing of the other mixes.
+one-seed calibration) with the uniform sphere model, then one mix's water content is changed in its
+mix table and a dry run of the same API says which jobs would run: exactly that mix's targets,
+parameters and beam, and the sweep; no gradation, no packing, no calibration, nothing of the other
+mixes.  The same with the graded packing model (the smoke scenario's): one packing and one
+calibration per grading, the what-if grading's calibration transferred (fewer DEM runs), a w/c change
+reusing them, a change of one mix's aggregate rerunning that grading's packing and calibration only.
 """
 import csv
 import io
@@ -56,7 +59,7 @@ def warm(tmp_path_factory):
     table.write_text((REPO / ".test" / "data" / "mixes.csv").read_text().rstrip("\n") + "\n"
                      "coarse_sand,396,181,744,1707,data/aggregates/fine_coarse_sand.csv,data/aggregates/coarse.csv,,\n")
     cfg = yaml.safe_load(SMOKE.read_text())
-    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table), "seeds": [1]}
+    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table), "seeds": [1], "model": "uniform"}
     cfg["calibration"] = {**cfg.get("calibration", {}), "seeds": [1]}  # no scatter runs: keep it short
     cfile = wd / "config.yaml"
     cfile.write_text(yaml.safe_dump(cfg))
@@ -116,6 +119,84 @@ def test_changing_one_mix_wc_reruns_exactly_that_mix(warm):
                                                 "results/calibration/", "results/gradation/"))]
     # and with the table back as it was, nothing of the what-if is left to do
     assert set(_api(wd, cfile, [SWEEP], dryrun=True)) <= before
+
+
+# ------------------------------------------------------------------------------ graded packing model
+def _set_field(table: Path, mix: str, field: str, value: str) -> None:
+    rows = list(csv.DictReader(io.StringIO(table.read_text())))
+    for r in rows:
+        if r["name"] == mix:
+            r[field] = value
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    table.write_text(buf.getvalue())
+
+
+@pytest.fixture(scope="module")
+def warm_graded(tmp_path_factory):
+    """The smoke scenario's mixes and a 19 mm coarse aggregate with the smoke scenario's graded
+    packing model (spheres from each mix's combined sieve curve above 9.5 mm, x0.6 to suit the 60 mm
+    beam), run once: returns (workdir, config, table)."""
+    wd = tmp_path_factory.mktemp("mixwf_graded")
+    table = wd / "mixes.csv"
+    table.write_text((REPO / ".test" / "data" / "mixes.csv").read_text().rstrip("\n") + "\n"
+                     "coarse19,396,181,744,1707,data/aggregates/fine.csv,data/aggregates/coarse_no67.csv,,\n")
+    cfg = yaml.safe_load(SMOKE.read_text())
+    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table), "seeds": [1]}  # the smoke scenario's graded model
+    assert cfg["mixes"]["model"] == "graded" and cfg["mixes"]["scale"] == 0.6
+    cfile = wd / "config.yaml"
+    cfile.write_text(yaml.safe_dump(cfg))
+    ran = _api(wd, cfile, [SWEEP], dryrun=False)
+    assert SWEEP in ran
+    return wd, cfile, table
+
+
+@pytest.mark.slow
+def test_graded_model_a_packing_and_calibration_per_grading(warm_graded):
+    from dem import calibration, whatif
+    from dem.packing import read_packing
+
+    wd, _, _ = warm_graded
+    res = wd / "results"
+    rows = {r["mix"]: r for r in whatif.read_sweep(res / "mixes" / "sweep.h5")["rows"]}
+    assert {r["grading"] for r in rows.values()} == {"base", "coarse19"}
+    assert rows["wc040"]["grading"] == "base"  # a w/c change keeps the base packing
+    base_cal = calibration.read_calibration(res / "grading~base" / "calibration.h5")
+    c19 = calibration.read_calibration(res / "grading~coarse19" / "calibration.h5")
+    assert base_cal["mode"] == "search" and c19["mode"] == "transfer"
+    assert c19["runs"] < base_cal["runs"]  # the what-if grading does not pay a full calibration
+    for k in ("E", "ft_split"):  # the transfer meets the elastic and tensile targets (smoke tol 5 %)
+        assert abs(c19["rel_error"][k]) <= 0.05, (k, c19["rel_error"])
+    # the 19 mm aggregate's packing has smaller spheres: top size 25 mm x 0.6 against 37.5 mm x 0.6
+    pb = read_packing(res / "grading~base" / "beam_seed1.packing.h5")
+    p19 = read_packing(res / "grading~coarse19" / "beam_seed1.packing.h5")
+    assert 2 * p19.radii.max() <= 0.6 * 0.025 + 1e-9 < 2 * pb.radii.max() <= 0.6 * 0.0375 + 1e-9
+    assert len(p19.radii) > len(pb.radii)
+    # and the beams differ (different packings), the base-grading beams follow the stress scaling
+    assert rows["coarse19"]["R_mean_MPa"] != rows["base"]["R_mean_MPa"]
+
+
+@pytest.mark.slow
+def test_graded_model_reruns_only_what_a_change_affects(warm_graded):
+    wd, cfile, table = warm_graded
+    before = set(_api(wd, cfile, [SWEEP], dryrun=True))
+    original = table.read_text()
+    try:
+        _set_water(table, "wc040", 190.0)  # w/c only: the grading's packing and calibration are reused
+        wc = [f for f in _api(wd, cfile, [SWEEP], dryrun=True) if f not in before]
+        table.write_text(original)
+        _set_field(table, "coarse19", "coarse_kg_m3", "1650")  # the 19 mm grading's proportions
+        gr = [f for f in _api(wd, cfile, [SWEEP], dryrun=True) if f not in before]
+    finally:
+        table.write_text(original)
+    assert "results/mix~wc040/beam_seed1.h5" in wc
+    assert not [f for f in wc if "grading~" in f or not f.startswith(("results/mix~wc040/", "results/mixes/"))], wc
+    for f in ("results/mix~coarse19/gradation/combined.h5", "results/grading~coarse19/beam_seed1.packing.h5",
+              "results/grading~coarse19/calibration.h5", "results/mix~coarse19/beam_seed1.h5"):
+        assert f in gr, (f, gr)
+    assert not [f for f in gr if f.startswith(("results/grading~base/", "results/mix~base/", "results/mix~wc040/"))], gr
 
 
 # ---------------------------------------------------------------------------------- cluster profiles

@@ -123,7 +123,7 @@ MATERIAL = REPO / "data" / "seed" / "material.yaml"
 
 def test_shipped_mix_table():
     m = whatif.read_mixes(MIXES, root=REPO)
-    assert list(m) == ["base", "wc040", "wc050", "coarse_sand"]
+    assert list(m) == ["base", "wc040", "wc050", "coarse_sand", "coarse19"]
     assert m["base"].wc == pytest.approx(181 / 396)
     assert m["wc040"].wc == pytest.approx(0.40, abs=1e-12) and m["wc050"].wc == pytest.approx(0.50, abs=1e-12)
     # seed Table 1: 396 + 181 + 744 + 1707 = 3028 kg; absolute volume 1.231620 m3 (hand sum above)
@@ -135,6 +135,56 @@ def test_shipped_mix_table():
     assert whatif.mix_volume(m["wc050"]).total_m3 == pytest.approx(v.total_m3, abs=2e-5)
     assert m["coarse_sand"].fine_sieve.endswith("fine_coarse_sand.csv")
     assert Path(m["coarse_sand"].fine_sieve).is_file()
+    assert m["coarse19"].coarse_sieve.endswith("coarse_no67.csv")
+
+
+def test_psd_difference_of_two_known_distributions():
+    import numpy as np
+
+    from dem.sizes import GradedSizes
+
+    a = GradedSizes(edges=np.array([4.75e-3, 9.5e-3, 19e-3]), mass_fractions=np.array([0.5, 0.5]), q=4.0,
+                    mass_fraction_resolved=1.0, dmin_real=4.75e-3)
+    b = GradedSizes(edges=a.edges, mass_fractions=np.array([0.6, 0.4]), q=4.0, mass_fraction_resolved=1.0,
+                    dmin_real=4.75e-3)
+    assert whatif.psd_difference_pp(a, a) == 0.0
+    assert whatif.psd_difference_pp(a, b) == pytest.approx(10.0, abs=1e-12)  # at 9.5 mm: 60 % vs 50 %
+    c = GradedSizes(edges=np.array([4.75e-3, 9.5e-3, 12.5e-3]), mass_fractions=np.array([0.5, 0.5]), q=4.0,
+                    mass_fraction_resolved=1.0, dmin_real=4.75e-3)
+    # at 12.5 mm: c is complete (100 %), a has 50 % + 50 % * ln(12.5/9.5)/ln(19/9.5) (log-linear inside)
+    import math
+    assert whatif.psd_difference_pp(a, c) == pytest.approx(100 * (0.5 - 0.5 * math.log(12.5 / 9.5) / math.log(2)),
+                                                           rel=1e-12)
+
+
+def test_grading_groups_of_the_shipped_mixes():
+    """The w/c what-ifs move a little sand (ACI 211.1): their resolved sizes stay within the sieve
+    analysis's repeatability of the base's and share its packing; the coarser sand (more of it
+    retained on 4.75 mm) and the 19 mm coarse aggregate do not."""
+    import numpy as np
+
+    import gradation
+
+    m = whatif.read_mixes(MIXES, root=REPO)
+    g = whatif.grading_groups(m, "base")
+    assert g == {"base": "base", "wc040": "base", "wc050": "base", "coarse_sand": "coarse_sand",
+                 "coarse19": "coarse19"}
+    # independent: the resolved mass above 4.75 mm by hand from the two sieve analyses -- fraction of
+    # the resolved mass in 4.75-9.5 mm = (F r_F + C r_C) / (F R_F + C R_C), r = % retained between
+    # 4.75 and 9.5 mm, R = % retained above 4.75 mm
+    def share(mix):
+        out = []
+        for agg, kg in ((mix.fine_sieve, mix.fine_kg_m3), (mix.coarse_sieve, mix.coarse_kg_m3)):
+            res = gradation.analyze(agg)
+            pp = dict(zip(np.round(res.sieve_mm, 3), res.percent_passing))
+            out.append((kg * (pp.get(9.5, 100.0) - pp[4.75]), kg * (100.0 - pp[4.75])))
+        return sum(o[0] for o in out) / sum(o[1] for o in out)
+
+    d = 100 * abs(share(m["wc040"]) - share(m["base"]))
+    assert d < whatif.GRADING_TOL_PP
+    a, b = whatif.resolved_sizes(m["wc040"]), whatif.resolved_sizes(m["base"])
+    assert whatif.psd_difference_pp(a, b) == pytest.approx(d, rel=1e-9)  # the largest gap is at 9.5 mm
+    assert whatif.resolved_sizes(m["coarse19"]).d_max == pytest.approx(0.025)
 
 
 HEADER = "name,cement_kg_m3,water_kg_m3,fine_kg_m3,coarse_kg_m3,fine_sieve,coarse_sieve"

@@ -76,6 +76,11 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     fit = stageio.stage_attrs(res / "calibration" / "uniform_fit_all.h5", "calibration")
     assert "a fit, not a prediction" in fit["mode"]
     assert read_result(res / "beams" / "S1" / "uniform_fit_all_seed1.h5")["summary"]["peak_load_N"] > 0
+    # the mix what-ifs on the graded model: one grading (the smoke mixes differ in w/c only)
+    gcal = stageio.stage_attrs(res / "grading~base" / "calibration.h5", "calibration")
+    assert gcal["mode"] == "search" and "cpm_params" in gcal
+    assert not list(res.glob("grading~wc040"))
+    assert read_result(res / "mix~wc040" / "beam_seed1.h5")["summary"]["peak_load_N"] > 0
     dg = json.loads((res / "diagnosis" / "batch_A_beam3.json").read_text())  # the shipped record's diagnosis
     assert dg["effect"] in ("none", "compliance", "roller_friction", "strength_scatter", "flaw", "surface_damage",
                             "rate_effect", "self_weight", "softening", "unexplained")

@@ -32,6 +32,13 @@ prediction:
 mixes:
   table: .test/data/mixes.csv
   seeds: [1]
+  model: graded        # spheres from the combined sieve curve above 9.5 mm, x0.6 to suit the 60 mm beam
+  dmin_mm: 9.5
+  scale: 0.6
+  solid_fraction: 0.55
+  calibration_seeds: [1]
+  prism_mm: [60, 60, 120]
+  disc_mm: [100, 50]
 diagnosis:
   records_dir: .test/data/records   # one shipped record (data/records/batch_A_beam3), hinge simulator
   budget: 20

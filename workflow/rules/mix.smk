@@ -2,7 +2,7 @@
 #   gradation/{fine,coarse,combined}.h5  <- the mix's sieve tables and aggregate proportions only
 #   targets.h5                           <- the mix's (and the base mix's) proportions, the base material
 #   params.h5                            <- targets + the packing model's calibration (scaled, no DEM run)
-#   beam_seed{S}.h5 (+ .load/.cracks.png) <- params + the base specimen's packing of seed S
+#   beam_seed{S}.h5 (+ .load/.cracks.png) <- params + the packing of seed S
 # and results/mixes/sweep.{h5,csv,md,png} over all mixes.
 #
 # The mix table is read here, when the workflow is parsed, and each row reaches its jobs through
@@ -11,10 +11,18 @@
 # tables or aggregate contents change, and nothing of the other mixes.  Editing the base row reruns
 # every mix's targets (they are anchored on it).
 #
-# Packing model: `uniform` (the seed's 10 mm spheres).  Its packing does not depend on the mix, so the
-# beams reuse the base specimen's packings (rule specimen_packing, shared with the prediction) and one
-# calibration (results/calibration/uniform.h5) serves every mix.  A graded model would need a packing
-# and a calibration per distinct gradation; it is not offered here (see dem/whatif.py).
+# Packing models (config mixes.model):
+# * uniform: the seed's 10 mm spheres.  The packing does not depend on the mix: the beams reuse the
+#   base specimen's packings (rule specimen_packing, shared with the prediction) and one calibration
+#   (results/calibration/uniform.h5) serves every mix; a gradation change cannot change the beam.
+# * graded: spheres from each mix's combined sieve curve above mixes.dmin_mm.  Mixes whose resolved
+#   size distributions agree within dem.whatif.GRADING_TOL_PP share a "grading" (results/grading~REP/,
+#   REP the first such mix, the base mix first): its beam packings (per seed) and its calibration on
+#   material specimens 3 x the top sphere size (ASTM C31/C192).  The base grading is calibrated by
+#   the full search; every other grading by dem.calibration.transfer from the base grading's
+#   parameters (3 DEM runs per correction), so a gradation what-if does not pay a full calibration.
+#   A w/c change keeps the grading (the ACI 211.1 way moves a little sand only: < 0.1 point),
+#   a new coarse aggregate gets its own.
 
 from dem import whatif as _whatif
 
@@ -26,6 +34,14 @@ if MIXES and MIX_BASE not in MIXES:
     raise ValueError(f"{MIX_TABLE}: config mixes.base = {MIX_BASE!r} is not a mix of the table ({', '.join(MIXES)})")
 MIX_SEEDS = MIXCFG.get("seeds", [1, 2])
 MIX_MODEL = MIXCFG.get("model", "uniform")
+MIX_DMIN = float(MIXCFG.get("dmin_mm", 4.75))
+MIX_SCALE = float(MIXCFG.get("scale", 1.0))
+if MIXES and MIX_MODEL == "graded":
+    GRADING = _whatif.grading_groups(MIXES, MIX_BASE, dmin_mm=MIX_DMIN, scale=MIX_SCALE)
+else:
+    GRADING = {}  # uniform: one packing and one calibration for every mix
+GRADINGS = sorted(set(GRADING.values()))
+GRADE_RES = f"{RESULTS}/grading~{{grading}}"
 MIX_SPECIMEN = MIXCFG.get("specimen") or (next(iter(SPECIMENS)) if SPECIMENS else None)
 if MIXES and MIX_SPECIMEN not in SPECIMENS:
     raise ValueError(f"config mixes.specimen = {MIX_SPECIMEN!r} is not a specimen of {SPECIMENS_CSV} ({', '.join(SPECIMENS)})")
@@ -46,6 +62,21 @@ def mix_beam_outputs():
 
 wildcard_constraints:
     mix="|".join(MIXES) if MIXES else "(?!)",
+    grading="|".join(GRADINGS) if GRADINGS else "(?!)",
+
+
+def mix_calibration(w):
+    """The calibration a mix's parameters are scaled from."""
+    if MIX_MODEL == "graded":
+        return f"{RESULTS}/grading~{GRADING[w.mix]}/calibration.h5"
+    return f"{RESULTS}/calibration/{MIX_MODEL}.h5"
+
+
+def mix_packing(w):
+    """The packing of a mix's beam of seed ``w.seed``."""
+    if MIX_MODEL == "graded":
+        return f"{RESULTS}/grading~{GRADING[w.mix]}/beam_seed{w.seed}.packing.h5"
+    return f"{RESULTS}/beams/{MIX_SPECIMEN}/{MIX_MODEL}_seed{w.seed}.packing.h5"
 
 
 rule mix_gradation:
@@ -97,7 +128,7 @@ rule mix_targets:
 rule mix_params:
     input:
         targets=f"{MIX_RES}/targets.h5",
-        calibration=f"{RESULTS}/calibration/{MIX_MODEL}.h5",
+        calibration=mix_calibration,
         code=package_code("dem", ["whatif.py", "calibration.py", "cpm.py"]) + package_code("stageio"),
     output:
         h5=f"{MIX_RES}/params.h5",
@@ -115,7 +146,7 @@ rule mix_params:
 
 rule mix_beam:
     input:
-        packing=lambda w: f"{RESULTS}/beams/{MIX_SPECIMEN}/{MIX_MODEL}_seed{w.seed}.packing.h5",
+        packing=mix_packing,
         params=f"{MIX_RES}/params.h5",
         code=DEM_CODE,
     output:
@@ -136,6 +167,60 @@ rule mix_beam:
         "../scripts/run_mix_beam.py"
 
 
+rule grading_packing:
+    input:
+        gradation=f"{RESULTS}/mix~{{grading}}/gradation/combined.h5",
+        code=package_code("dem", ["packing.py", "sizes.py", "_cells.py"]) + package_code("stageio"),
+    output:
+        h5=f"{GRADE_RES}/beam_seed{{seed}}.packing.h5",
+    wildcard_constraints:
+        seed=r"\d+",
+    params:
+        dims=lambda w: {k: float(SPECIMENS[MIX_SPECIMEN][k]) for k in ("length_mm", "width_mm", "height_mm")},
+        sizes={"dmin_mm": MIX_DMIN, "scale": MIX_SCALE},
+        solid_fraction=MIXCFG.get("solid_fraction"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=15,
+    log:
+        f"{RESULTS}/logs/grading~{{grading}}/packing_seed{{seed}}.log",
+    script:
+        "../scripts/run_grading_packing.py"
+
+
+def _grading_source(w):
+    """The base grading's calibration, which every other grading's is transferred from."""
+    return [] if w.grading == MIX_BASE else [f"{RESULTS}/grading~{MIX_BASE}/calibration.h5"]
+
+
+rule grading_calibration:
+    input:
+        targets=repo_path(CAL["targets"]),
+        gradation=f"{RESULTS}/mix~{{grading}}/gradation/combined.h5",
+        source=_grading_source,
+        code=package_code("dem", ["calibration.py", "material_tests.py", "solver.py", "cpm.py", "boundary.py",
+                                  "packing.py", "sizes.py"]) + package_code("stageio"),
+    output:
+        h5=f"{GRADE_RES}/calibration.h5",
+    params:
+        seeds=MIXCFG.get("calibration_seeds", [1]),
+        sizes={"dmin_mm": MIX_DMIN, "scale": MIX_SCALE},
+        tol=CAL["tol"],
+        platens=CAL.get("platens", "fixed"),
+        prism_mm=MIXCFG.get("prism_mm"),
+        solid_fraction=MIXCFG.get("solid_fraction"),
+        disc_mm=MIXCFG.get("disc_mm"),
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=60,
+    log:
+        f"{RESULTS}/logs/grading~{{grading}}/calibration.log",
+    script:
+        "../scripts/run_grading_calibration.py"
+
+
 rule mix_sweep:
     input:
         targets=expand(f"{RESULTS}/mix~{{mix}}/targets.h5", mix=list(MIXES)),
@@ -153,6 +238,8 @@ rule mix_sweep:
         base=MIX_BASE,
         seeds=MIX_SEEDS,
         results=RESULTS,
+        grading=GRADING,
+        model=MIX_MODEL,
     threads: 1
     resources:
         mem_mb=1000,

@@ -110,9 +110,25 @@ properties:
         default: [1, 2]
       model:
         type: string
-        enum: [uniform]
+        enum: [uniform, graded]
         default: uniform
-        description: "packing model; uniform: one calibration (results/calibration/uniform.h5) serves every mix"
+        description: >-
+          packing model; uniform: the seed's 10 mm spheres, one calibration (results/calibration/uniform.h5)
+          serves every mix and a gradation change cannot change the beam; graded: spheres from each mix's
+          combined sieve curve above dmin_mm, a packing and a calibration per distinct grading
+          (results/grading~REP/), the base grading's searched, the others transferred from it
+      dmin_mm: {type: number, exclusiveMinimum: 0, default: 4.75, description: "graded model: smallest resolved sphere (finer material is matrix)"}
+      scale: {type: number, exclusiveMinimum: 0, default: 1.0, description: "graded model: factor on the resolved diameters (1: the real sizes)"}
+      calibration_seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
+        default: [1]
+        description: "graded model: packing seeds of each grading's material specimens (the first calibrates, the others measure the scatter)"
+      prism_mm: {type: [array, "null"], items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3, default: null, description: "graded model: uniaxial prism W, W, H (null: side = the smallest standard cylinder diameter >= 3 x the top sphere, ASTM C31/C192; H = 2 W)"}
+      solid_fraction: {type: [number, "null"], exclusiveMinimum: 0, maximum: 0.74, default: null, description: "graded model: packing target of the beams and material specimens (null: the packing's default for graded sizes)"}
+      disc_mm: {type: [array, "null"], items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, default: null, description: "graded model: splitting disc D, L (null: D as the prism side, L = D/2)"}
       anchor: {type: string, enum: [base, none], default: base, description: "base: measured base material moved by the MC2010 ratios; none: absolute MC2010 values"}
       fc_ratio: {type: string, enum: [keep, follow], default: keep, description: "keep the calibrated model's fc/ft,split, or follow the mix's change of it (first order)"}
       abrams_B: {type: number, exclusiveMinimum: 1, default: 7.0, description: "Abrams' B (A is calibrated on the base mix)"}

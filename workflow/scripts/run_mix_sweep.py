@@ -18,7 +18,8 @@ entries = [dict(name=m, targets=os.path.join(res, f"mix~{m}", "targets.h5"),
                 beams=[os.path.join(res, f"mix~{m}", f"beam_seed{s}.h5") for s in sm.params.seeds],
                 gradation=os.path.join(res, f"mix~{m}", "gradation", "combined.h5"),
                 fine=os.path.join(res, f"mix~{m}", "gradation", "fine.h5"),
-                coarse=os.path.join(res, f"mix~{m}", "gradation", "coarse.h5"))
+                coarse=os.path.join(res, f"mix~{m}", "gradation", "coarse.h5"),
+                grading=sm.params.grading.get(m, ""), model=sm.params.model)
            for m in sm.params.mixes]
 rows = whatif.run_sweep_stage(sm.output.h5, entries, sm.params.base, out_csv=sm.output.csv, out_md=sm.output.md,
                               out_png=sm.output.png)

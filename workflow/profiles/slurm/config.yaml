@@ -26,6 +26,8 @@ set-threads:
   prediction: 2
   fitted_flexure: 2
   mix_beam: 2
+  grading_calibration: 2   # graded mix model: one calibration per distinct grading
+  grading_packing: 1
   packing: 1
   specimen_packing: 1
   diagnosis: 2             # with --simulator dem each candidate refit re-runs the beam
@@ -38,6 +40,8 @@ set-resources:
   prediction: {mem_mb: 2000, runtime: 30}
   fitted_flexure: {mem_mb: 2000, runtime: 30}
   mix_beam: {mem_mb: 2000, runtime: 30}
+  grading_calibration: {mem_mb: 2000, runtime: 60}
+  grading_packing: {mem_mb: 1000, runtime: 15}
   packing: {mem_mb: 1000, runtime: 15}
   specimen_packing: {mem_mb: 1000, runtime: 15}
   diagnosis: {mem_mb: 2000, runtime: 60}

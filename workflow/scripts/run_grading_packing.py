@@ -1,0 +1,17 @@
+"""Snakemake wrapper: the graded packing of the mixes' beam for one grading (dem.packing.run_stage)."""
+import sys
+
+sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+import _log  # noqa: E402
+
+from dem import packing  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = _log.setup(sm)
+d = sm.params.dims
+shape = {"length_mm": d["length_mm"], "width_mm": d["width_mm"], "depth_mm": d["height_mm"]}
+kw = {} if sm.params.solid_fraction is None else {"solid_fraction": float(sm.params.solid_fraction)}
+res = packing.run_stage(sm.output.h5, shape, dict(sm.params.sizes), gradation_h5=sm.input.gradation,
+                        seed=int(sm.wildcards.seed), **kw)
+log.info("grading %s seed %s: %d spheres, solid fraction %.3f", sm.wildcards.grading, sm.wildcards.seed,
+         res.metrics["n_spheres"], res.metrics["solid_fraction"])

@@ -180,7 +180,12 @@ def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(mo
     eff, chosen, _ = F.decide(before, base, [stays, sw], None)
     assert not stays.explains and sw.explains and eff == "self_weight"
     soft = _cand("softening", 2, 35.0 + F.AMBIGUOUS_BIC_GAP - 1.0, mm(post_peak=0.5, peak=0.5))
+    soft.params = {"GF_factor": 0.4, "sigma1_ratio": 0.2}  # beyond the normal scatter of GF
     assert F.decide(before, base, [soft, sw], None)[0] == "self_weight"
+    # outside the gap the better fit wins — unless the zero-parameter one is a known load that
+    # leaves nothing flagged (test_decide_known_load_first_then_the_better_fit): here it leaves
+    # the post-peak marginal flag (2.1)
+    sw.comparison = mm(post_peak=2.1, peak=1.2)
     soft.delta_bic = 35.0 + F.AMBIGUOUS_BIC_GAP + 1.0
     assert F.decide(before, base, [soft, sw], None)[0] == "softening"
     # nothing resolved by anyone: unexplained
@@ -196,3 +201,83 @@ def test_small_budget_does_not_crash_a_refit_whose_quick_fit_spent_it(tmp_path):
     d = diagnose(tmp_path / "f", HingeSimulator(), budget=Flaw.QUICK_GRID - 2, candidates=["flaw"])
     fl = [c for c in d.candidates if c["name"] == "flaw"] if isinstance(d.candidates, list) else [d.candidates["flaw"]]
     assert fl and fl[0]["simulator_calls"] >= Flaw.QUICK_GRID
+
+
+def test_decide_known_load_first_then_the_better_fit(monkeypatch):
+    """A known load (self_weight with the record's density, k = 0) that leaves every regime within
+    tolerance and moves each flag by at least one tolerance is the answer even when a fitted rival
+    scores better (what it gains beyond that is model error); one that leaves a flag, or moves it
+    by less than a tolerance (a load too small to matter), is not."""
+    import dem.diagnosis.fit as F
+    from dem.diagnosis.locate import FLAG, Mismatch
+
+    def mm(**sev):
+        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
+
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(peak=3.6, post_peak=2.4)
+    base = _cand("baseline", 0, 0.0, before)
+    soft = _cand("softening", 2, 285.0, mm(peak=0.1, post_peak=0.1))
+    soft.params = {"GF_factor": 0.27, "sigma1_ratio": 0.2}  # beyond GF's normal scatter
+    sw = _cand("self_weight", 0, 263.0, mm(peak=1.1, post_peak=0.7))
+    eff, chosen, why = F.decide(before, base, [soft, sw], None)
+    assert eff == "self_weight" and chosen is sw and "known" in why
+    # a known load that leaves the post-peak flagged: the better fit
+    sw2 = _cand("self_weight", 0, 263.0, mm(peak=1.1, post_peak=2.1))
+    soft.explains = False
+    assert F.decide(before, base, [soft, sw2], None)[0] == "softening"
+    # a known load too small to matter (each flag moved by < 1 tolerance) is not the answer
+    before = mm(post_peak=2.06)
+    soft = _cand("softening", 2, 195.0, mm(post_peak=0.1))
+    soft.params = {"GF_factor": 0.43, "sigma1_ratio": 0.3}
+    sw3 = _cand("self_weight", 0, 15.5, mm(post_peak=1.95))
+    assert F.decide(before, _cand("baseline", 0, 0.0, before), [soft, sw3], None)[0] == "softening"
+
+
+def test_decide_none_when_an_effect_within_normal_variation_reproduces_the_mismatch(monkeypatch):
+    """A softening fit whose GF is within twice its normal scatter (|ln GF_factor| < 2·0.3) is the
+    baseline's own parameter moved within its uncertainty: when it explains the flags at least as
+    well as any significant candidate the answer is none; a significant candidate that scores
+    better is named."""
+    import dem.diagnosis.fit as F
+    from dem.diagnosis.locate import FLAG, Mismatch
+
+    def mm(**sev):
+        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
+
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(post_peak=2.7, crack_height=3.1)
+    base = _cand("baseline", 0, 0.0, before)
+    soft = _cand("softening", 2, 30.0, mm(post_peak=0.1, crack_height=0.5))
+    soft.params = {"GF_factor": 0.757, "sigma1_ratio": 0.265}
+    eff, chosen, why = F.decide(before, base, [soft], None)
+    assert eff == "none" and chosen is None and "normal variation" in why and not soft.explains
+    # a significant rival that scores worse than the normal-variation fit: still none
+    flaw = _cand("flaw", 2, 20.0, mm(post_peak=0.5, crack_height=0.5))
+    assert F.decide(before, base, [soft, flaw], None)[0] == "none"
+    # ... that scores better: named
+    flaw.delta_bic = 40.0
+    assert F.decide(before, base, [soft, flaw], None)[0] == "flaw"
+
+
+def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
+    """A slender beam (span 1.8 m, depth 80 mm) whose record states its density: the diagnosis
+    names self_weight, and its (zero-parameter) prediction lowers the baseline's peak by exactly
+    what statics gives, 2·M_sw/a, M_sw = w/2·(L²/4 − x²) − w·o²/2 at the hinge, w = ρ·g·b·d."""
+    from dem.diagnosis.hinge import G_ACCEL
+    b = make_batch(2)
+    for i in range(2):
+        generate(tmp_path / f"ref{i}", b, None, "reference", seed=100 + i)
+    generate(tmp_path / "sw", b, "self_weight", "slender", seed=2)
+    d = diagnose(tmp_path / "sw", HingeSimulator(), references=[tmp_path / "ref0", tmp_path / "ref1"])
+    assert d.effect == "self_weight"
+    rec = load_record(tmp_path / "sw")
+    rho = rec.material.density_kg_m3
+    # nothing fitted: the density is the record's own
+    assert d.parameters == {"density_kg_m3": {"value": rho, "uncertainty": 0.0}}
+    L, Lt, a = 1.8, 1.9, (1.8 - 0.6) / 2
+    w = rho * G_ACCEL * 0.100 * 0.080
+    x = d._base_curve.crack_x_m
+    M = 0.5 * w * (L * L / 4 - x * x) - 0.5 * w * ((Lt - L) / 2) ** 2
+    dP = float(d._base_curve.load_N.max() - d._best_curve.load_N.max())
+    assert dP == pytest.approx(2 * M / a, rel=0.03)

@@ -279,3 +279,47 @@ def test_strength_scatter_outside_zone_penalty():
     a = inp.shear_span_m
     assert f["moment_ratio"] == pytest.approx((0.5 * inp.span_m - 0.130) / a)
     assert S.prior_penalty({"cov": 0.18, **f}) > 0.0
+
+
+def test_significance_softening_beyond_twice_the_GF_scatter():
+    """softening counts only with GF off by more than twice its normal log-scatter 0.3 (fib
+    MC2010 eq. 5.1-9): GF_factor outside [e^-0.6, e^0.6] = [0.549, 1.822]."""
+    s = fx.get("softening")
+    lo, hi = math.exp(-0.6), math.exp(0.6)
+    assert not s.significant({"GF_factor": lo * 1.01, "sigma1_ratio": 0.4})[0]
+    assert s.significant({"GF_factor": lo * 0.99, "sigma1_ratio": 0.2})[0]
+    assert not s.significant({"GF_factor": hi * 0.99})[0] and s.significant({"GF_factor": hi * 1.01})[0]
+    assert not s.significant({"GF_factor": 1.0, "sigma1_ratio": 0.05})[0]  # a shape change alone
+
+
+def test_significance_rate_effect_mc2010_dif_beyond_twice_astm_c78_scatter():
+    """rate_effect counts only when MC2010's DIF on ft, (ε̇/1e-6 s⁻¹)^0.018, exceeds 1 + 2·5.7 %:
+    ε̇ > 1e-6·1.114^(1/0.018) ≈ 4.0e-4 s⁻¹ (a quasi-static test, ~1e-5 s⁻¹, gives 4 %)."""
+    r = fx.get("rate_effect")
+    eps_min = 1e-6 * (1 + 2 * 0.057) ** (1 / 0.018)
+    assert eps_min == pytest.approx(4.0e-4, rel=0.03)
+    assert not r.significant({"strain_rate_per_s": 1e-5})[0]
+    assert not r.significant({"strain_rate_per_s": 0.97 * eps_min})[0]
+    assert r.significant({"strain_rate_per_s": 1.03 * eps_min})[0]
+
+
+def test_significance_compliance_beyond_twice_the_seating_scatter():
+    """An extra compliance counts beyond twice the test-to-test scatter of the normal one
+    (max(10 %, the references' scatter) × C0); with no calibrated C0 any positive one does."""
+    from types import SimpleNamespace as NS
+    c = fx.get("compliance")
+    al = NS(normal_compliance_m_per_N=1e-8, compliance_rel_sd=0.0)
+    assert not c.significant({"compliance_m_per_N": 1.9e-9}, al)[0]
+    assert c.significant({"compliance_m_per_N": 2.1e-9}, al)[0]
+    al.compliance_rel_sd = 0.2  # the references scatter more: 2 × 0.2 × C0 = 4e-9
+    assert not c.significant({"compliance_m_per_N": 3.9e-9}, al)[0]
+    assert c.significant({"compliance_m_per_N": 1e-10}, NS(normal_compliance_m_per_N=0.0, compliance_rel_sd=0.0))[0]
+
+
+def test_strength_scatter_cov_bound_is_where_sections_lose_all_strength():
+    """cov <= 0.5: a Gaussian strength field with cov 0.5 has Φ(−2) = 2.28 % of its sections at
+    zero strength (beyond that it describes a cracked material: a flaw)."""
+    s = fx.get("strength_scatter")
+    p = s.params(beam(), None)[0]
+    assert p.name == "cov" and p.hi == 0.5
+    assert 0.5 * (1 + math.erf(-1.0 / p.hi / math.sqrt(2))) == pytest.approx(0.02275, abs=1e-4)

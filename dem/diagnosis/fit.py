@@ -22,7 +22,16 @@ it was); marginal ones do not get worse; at least one flagged regime falls below
 candidate that leaves every flag where it was explains nothing; no other regime becomes flagged
 beyond FLAG + 1); among the accepted ones a candidate with no free parameter (k = 0: self_weight
 with the record's density) within AMBIGUOUS_BIC_GAP of the best is preferred (a prediction that
-could have failed and did not); ``unexplained`` when none is accepted.  The runner-up (:func:`runner_up`) is reported with the evidence
+could have failed and did not).  A KNOWN load (KNOWN_LOADS: self_weight with the record's
+density) is corrected for first: when it leaves every regime within tolerance and moves each
+flagged regime by at least one tolerance it is the answer, whatever a fitted rival gains beyond
+that (model error).  A candidate counts only when its fitted size is beyond the normal variation
+of a specimen (:meth:`Effect.significant`: GF off by more than twice its 30 % scatter, a rate
+strength gain above twice ASTM C78's 5.7 %, an extra compliance above twice the test-to-test
+scatter of the normal one); when an effect within the normal variation reproduces the flagged
+mismatch at least as well as any significant one, the answer is ``none`` (the baseline's own
+parameters moved within their normal uncertainty fit: a false alarm is worse than a miss).
+``unexplained`` when none is accepted.  The runner-up (:func:`runner_up`) is reported with the evidence
 ratio exp(ΔBIC/2); below a BIC gap of AMBIGUOUS_BIC_GAP = 6 the answer says the data do not tell
 the two apart.
 
@@ -50,6 +59,11 @@ __all__ = ["Evaluator", "CandidateFit", "refit", "score_all", "decide", "runner_
            "AMBIGUOUS_BIC_GAP"]
 
 DELTA_BIC_MIN = 10.0
+#: effects that are known loads when their parameters are the record's own observations (k = 0):
+#: the baseline is corrected for them before any fitted effect is tried (see :func:`decide`)
+KNOWN_LOADS = ("self_weight",)
+#: whether the refit's objective carries the crack-position term of the score (see :func:`refit`)
+CRACK_IN_FIT = True
 #: BIC gap below which the best and the runner-up are reported as not told apart by the data:
 #: 6 = the lower end of "strong" evidence on Kass & Raftery's scale (evidence ratio e^3 ≈ 20)
 AMBIGUOUS_BIC_GAP = 6.0
@@ -146,7 +160,12 @@ def refit(effect: fx.Effect, ev: Evaluator, budget: int = 40, n_eff_guess: float
         return p
 
     def raw(theta_u):
-        return math.log(max(_rss(ev.comparison(effect, full(theta_u))), 1e-300))
+        # the fit minimises the score's own criterion (BIC ≈ n_eff·ln RSS + χ²_crack, divided by
+        # n_eff): the crack position is evidence too — a flaw that the load curve alone would
+        # make shallow enough to leave the crack at mid-span contradicts the record's crack
+        c = ev.comparison(effect, full(theta_u))
+        chi = c.crack_chi2 / n_eff_guess if CRACK_IN_FIT else 0.0
+        return math.log(max(_rss(c), 1e-300)) + chi
 
     def obj(theta_u):
         if ev.calls - calls0 >= budget:
@@ -275,6 +294,35 @@ def curve_sigma(aligned: Aligned) -> float:
     return float(math.hypot(aligned.noise_N, a * aligned.peak_N))
 
 
+#: whether the post-peak samples are weighed by the post-peak model error (else the pre-peak one).
+#: Off: on the records of the benchmark's default seed and --seed 7 (benchmarks/bench_diagnosis.py
+#: --keep, re-diagnosed) it named fewer effects right (47/57 and 42/57 against 49/57 and 45/57 with
+#: it off, measured before COV_MAX and CRACK_IN_FIT) — the softening branch then weighs too little
+#: to tell softening from strength_scatter on brittle beams
+SEGMENT_SIGMA = False
+
+
+def residual_sigma(cmp: Comparison, aligned: Aligned) -> np.ndarray:
+    """σ of each element of ``cmp.residual``, N: :func:`curve_sigma` everywhere except on the
+    post-peak samples, whose model error is the post-peak allowance (max(CURVE_MODEL_ERROR,
+    allowance.post_peak) × peak, with the noise in quadrature).  The softening branch is where a
+    baseline that is not the record's simulator differs most even on a normal specimen (the
+    softening shape, the hinge width, a snap-back: the references measure it as its own
+    allowance); weighing it like the rising branch lets a fitted effect win the score by fitting
+    that model error."""
+    s = np.full(len(cmp.residual), curve_sigma(aligned))
+    npost = len(cmp.post_residual)
+    if SEGMENT_SIGMA and npost:
+        a = max(CURVE_MODEL_ERROR, aligned.allowance.post_peak)
+        s[cmp.n_crosshead: cmp.n_crosshead + npost] = math.hypot(aligned.noise_N, a * aligned.peak_N)
+    return s
+
+
+def weighted_rss(cmp: Comparison, aligned: Aligned) -> float:
+    """Σ (r_i/σ_i)² over the comparison's residual, σ_i of :func:`residual_sigma`."""
+    return float(np.sum((cmp.residual / residual_sigma(cmp, aligned)) ** 2))
+
+
 def score_all(baseline: CandidateFit, cands: list[CandidateFit], aligned: Aligned | None = None) -> float:
     """Fill bic/delta_bic of the baseline and the candidates; returns the n_eff used.
 
@@ -289,9 +337,9 @@ def score_all(baseline: CandidateFit, cands: list[CandidateFit], aligned: Aligne
         # model error the best candidate leaves is smooth: it is not n independent samples)
         best = min(allf, key=lambda c: c.rss)
         n_eff = min(noise_n_eff(aligned, baseline.n), effective_sample_size(best.comparison.residual))
-        s2 = curve_sigma(aligned) ** 2
         for c in allf:
-            c.bic = float(n_eff / c.n * c.rss / s2 + c.k * math.log(max(n_eff, 1.0)) + c.crack_chi2 + c.prior_chi2)
+            c.bic = float(n_eff / c.n * weighted_rss(c.comparison, aligned) + c.k * math.log(max(n_eff, 1.0))
+                          + c.crack_chi2 + c.prior_chi2)
     else:
         best = min(allf, key=lambda c: c.rss)
         n_eff = effective_sample_size(best.comparison.residual)
@@ -320,9 +368,22 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
             new_flags = [m for m in c.mismatch_after if m.flagged and m.regime not in {f.regime for f in flagged}
                          and m.severity > FLAG + 1.0]
             c.explains = bool(fixed_all and not new_flags)
+            if c.explains:
+                sig, why = fx.get(c.name).significant(c.params, aligned)
+                if not sig:
+                    c.explains = False
+                    c.note = (c.note + "; " if c.note else "") + "not significant: " + why
     if not flagged:
         return "none", None, "the baseline is within tolerance in every regime"
     ok = [c for c in cands if c.explains and c.delta_bic > DELTA_BIC_MIN]
+    # the flagged mismatch is reproduced by an effect whose size is within the normal variation
+    # of a specimen (e.g. GF within its scatter, :meth:`Effect.significant`): the baseline with
+    # its own parameters moved within their normal uncertainty fits, so nothing is missing — the
+    # tolerance was too tight for this record, and a false alarm is worse than a miss.  It wins
+    # when no significant candidate explains the mismatch, or when it scores at least as well as
+    # the best one that does
+    normal = [c for c in cands if c.delta_bic > DELTA_BIC_MIN and "not significant" in c.note
+              and _explains_ignoring_significance(c, flagged)]
     if ok:
         best = max(ok, key=lambda c: c.delta_bic)
         # a prediction with no free parameter (self_weight with the record's density) that the
@@ -332,13 +393,44 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
         zero = [c for c in ok if c.k == 0 and best.delta_bic - c.delta_bic < AMBIGUOUS_BIC_GAP]
         if zero and best.k > 0:
             best = max(zero, key=lambda c: c.delta_bic)
+        # a KNOWN load is not a hypothesis: the self weight of a beam whose density the record
+        # states is there whether or not the baseline has it.  Corrected for it first (no free
+        # parameter), when the baseline is then within tolerance in every regime there is nothing
+        # left for a fitted effect to explain — what a fitted rival gains beyond that is model
+        # error, not missing physics
+        # (and it must be what removes the flags: each flagged regime moves by at least one
+        # tolerance — a known load too small to matter cannot be what explains a mismatch)
+        sev0 = {m.regime: m.severity for m in flagged}
+        known = [c for c in ok if c.k == 0 and c.name in KNOWN_LOADS and not any(m.flagged for m in c.mismatch_after)
+                 and all(sev0[m.regime] - m.severity >= 1.0 for m in c.mismatch_after if m.regime in sev0)]
+        if known:
+            best = max(known, key=lambda c: c.delta_bic)
+            best.note = (best.note + "; " if best.note else "") + "known load: nothing flagged once it is in"
+            return best.name, best, (f"the known {best.name} (no free parameter, ΔBIC = {best.delta_bic:.1f} > "
+                                     f"{DELTA_BIC_MIN:g}) leaves every regime within tolerance")
+        if normal and max(c.delta_bic for c in normal) >= best.delta_bic:
+            return _normal_variation(normal)
         return best.name, best, f"ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g} and it explains the flagged regimes"
+    if normal:
+        return _normal_variation(normal)
     if cands:
         b = max(cands, key=lambda c: c.delta_bic)
         why = (f"best candidate {b.name}: ΔBIC = {b.delta_bic:.1f}, explains flagged regimes: {b.explains}")
     else:
         why = "no candidate could be tried"
     return "unexplained", None, why
+
+
+def _normal_variation(normal: list[CandidateFit]) -> tuple[str, None, str]:
+    b = max(normal, key=lambda c: c.delta_bic)
+    return "none", None, (f"the flagged mismatch is within normal variation: {b.name} "
+                          f"({', '.join(f'{k} = {v:.3g}' for k, v in b.params.items())}) reproduces it "
+                          f"(ΔBIC = {b.delta_bic:.1f}) but {b.note.split('not significant: ')[-1]}")
+
+
+def _explains_ignoring_significance(c: CandidateFit, flagged: list[Mismatch]) -> bool:
+    after = {m.regime: m.severity for m in c.mismatch_after}
+    return all(after.get(m.regime, 0.0) < FLAG for m in flagged)
 
 
 def runner_up(chosen: CandidateFit | None, cands: list[CandidateFit]) -> dict | None:

@@ -75,6 +75,13 @@ class Effect:
     def fixed(self, inp: SimInput, rec) -> dict[str, Any]:
         return {}
 
+    def significant(self, params: dict[str, Any], aligned=None) -> tuple[bool, str]:
+        """Whether the fitted effect is larger than what a normal specimen already varies by (an
+        effect within the normal variation cannot be what a mismatch beyond it is), with the
+        reason.  ``aligned``: the record's :class:`dem.diagnosis.locate.Aligned` (its normal
+        compliance and scatter).  Default: True (the fit's own comparison with the record decides)."""
+        return True, ""
+
     def apply(self, inp: SimInput, params: dict[str, Any]) -> SimInput:
         """The simulation input with this effect switched on (re-simulation effects)."""
         return inp.with_effect(self.name, params)

@@ -5,7 +5,13 @@ the net mid-span deflection (yoke, ASTM C1609) and the CMOD do not see it.
 
 quick_fit: least squares of the crosshead residual Δx(P) = x_record(P) − x_model(P) against the
 load over the rising branch (10–90 % of the peak), Δx = x0 + C·P — linear, so exact in one step;
-x0 absorbs what is left of the seating toe (records.seating_toe removed most of it)."""
+x0 absorbs what is left of the seating toe (records.seating_toe removed most of it).
+
+Significance (:meth:`Compliance.significant`): the extra compliance must exceed twice the
+test-to-test scatter of the lab's normal compliance C0 (max(TAU_COMPLIANCE = 10 %, the
+references' own relative scatter) × C0, :mod:`dem.diagnosis.locate`): less than that is a normal
+re-seating of the same machine.  Without a calibrated normal compliance (C0 = 0) any positive
+extra compliance counts."""
 from __future__ import annotations
 
 import numpy as np
@@ -26,6 +32,18 @@ class Compliance(Effect):
 
     def transform(self, curve: SimCurve, params) -> SimCurve:
         return measure(curve, rate_m_per_s=_rate(curve), compliance_m_per_N=float(params["compliance_m_per_N"]))
+
+    def significant(self, params, aligned=None):
+        from ..locate import TAU_COMPLIANCE
+        C = float(params.get("compliance_m_per_N", 0.0))
+        C0 = float(getattr(aligned, "normal_compliance_m_per_N", 0.0) or 0.0)
+        if C0 <= 0:
+            return C > 0, "" if C > 0 else "no extra compliance"
+        sd = max(TAU_COMPLIANCE, float(getattr(aligned, "compliance_rel_sd", 0.0) or 0.0)) * C0
+        if abs(C) >= 2.0 * sd:
+            return True, ""
+        return False, (f"the extra compliance {C:.3g} m/N is within twice the test-to-test scatter of the "
+                       f"normal one ({2 * sd:.3g} m/N)")
 
     def quick_fit(self, ctx):
         """ctx: dem.diagnosis.fit.Evaluator (aligned record + baseline measured curve)."""

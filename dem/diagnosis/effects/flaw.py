@@ -8,6 +8,8 @@ where it was), so quick_fit scans the depth on a grid first (QUICK_GRID simulato
 bounded search starts from the best of them."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import Effect, Param, main_crack_x
@@ -39,7 +41,10 @@ class Flaw(Effect):
         for a in np.linspace(0.04, 0.5, self.QUICK_GRID) * ctx.base_input.depth_m:
             p = {"depth_m": float(a), "x_m": x}
             c = ctx.comparison(self, p)
-            rss = float(np.dot(c.residual, c.residual)) + c.crack_chi2 * 0.0
+            rss = math.log(max(float(np.dot(c.residual, c.residual)), 1e-300))
+            from ..fit import CRACK_IN_FIT
+            if CRACK_IN_FIT:  # the refit's objective: the crack position is evidence too
+                rss += c.crack_chi2 / 30.0
             if best is None or rss < best[0]:
                 best = (rss, p)
         out = {"depth_m": best[1]["depth_m"]}

@@ -4,10 +4,10 @@ mean strength gives and the crack sits off-centre.  Refit (deterministic): the l
 the expected minimum over the zone, ft·(1 + cov·z_n) (Blom's z_n for n = Ls/ℓ independent
 sections), at the record's crack position when cracks.csv has one.  Parameters: cov (coefficient
 of variation of ft), ℓ fixed at 50 mm (about 3–5 aggregate sizes; not identifiable from one
-curve).  The bound on cov is wide (0.95; the local strength is clipped at 0.2·ft): from one
-specimen only the weakest section's strength is seen, and a cov above ~0.4 stands for one weak
-zone more than for a scatter — but intact weak material, with no loss of stiffness, which is what
-tells it from a ``flaw`` (a notch: no tensile capacity, extra compliance).  A prior on cov
+curve).  The bound on cov is COV_MAX = 0.5: beyond it more than Φ(−2) = 2.3 % of the sections
+of a Gaussian strength field would have no tensile strength at all — a cracked material, which is
+a ``flaw`` (a notch: no tensile capacity, extra compliance), not the scatter of an intact one.
+From one specimen only the weakest section's strength is seen, so cov is recovered loosely.  A prior on cov
 (log-normal around MC2010's 0.18, :meth:`StrengthScatter.prior_penalty`) keeps a single deep
 weakness from being called scatter for free, and a crack outside the constant-moment zone costs
 what a weakest link needs to be there (:meth:`StrengthScatter.outside_penalty`): a flaw puts the
@@ -27,6 +27,10 @@ class StrengthScatter(Effect):
     #: prior on cov: log-normal around 0.18 (fib MC2010 eq. 5.1-4/5: fctk,0.05 = 0.7·fctm, i.e.
     #: cov = 0.3/1.645 = 0.18 for a normal distribution), log-standard deviation 0.5
     COV_PRIOR, COV_PRIOR_LOG_SD = 0.18, 0.5
+    #: upper bound of cov: above 0.5 more than Φ(−1/0.5) = 2.3 % of the sections of a Gaussian
+    #: strength field would have no tensile strength at all — a cracked (flawed) material, not a
+    #: scatter of an intact one
+    COV_MAX = 0.5
 
     def prior_penalty(self, params):
         c = float(params.get("cov", self.COV_PRIOR))
@@ -52,7 +56,7 @@ class StrengthScatter(Effect):
         return float(max(0.0, z * z - zn * zn)) if z < zn else 0.0
 
     def params(self, inp, rec):
-        return [Param("cov", 0.0, 0.95, 0.1, "-", doc="coefficient of variation of the tensile strength")]
+        return [Param("cov", 0.0, self.COV_MAX, 0.1, "-", doc="coefficient of variation of the tensile strength")]
 
     def fixed(self, inp, rec):
         """The record's crack position, the moment there over the maximum (1 inside the

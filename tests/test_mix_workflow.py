@@ -37,12 +37,12 @@ def _api(workdir: Path, configfile: Path, targets, dryrun: bool) -> list[str]:
     return sorted({str(f) for f in updated})
 
 
-def _set_water(table: Path, mix: str, water: float) -> None:
+def _set_field(table: Path, mix: str, field: str, value: str) -> None:
     rows = list(csv.DictReader(io.StringIO(table.read_text())))
     assert any(r["name"] == mix for r in rows)
     for r in rows:
         if r["name"] == mix:
-            r["water_kg_m3"] = f"{water:g}"
+            r[field] = value
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
     w.writeheader()
@@ -50,22 +50,34 @@ def _set_water(table: Path, mix: str, water: float) -> None:
     table.write_text(buf.getvalue())
 
 
-@pytest.fixture(scope="module")
-def warm(tmp_path_factory):
-    """The smoke scenario's mix rules run once (real DEM beams); returns (workdir, config, table)."""
-    wd = tmp_path_factory.mktemp("mixwf")
+def _set_water(table: Path, mix: str, water: float) -> None:
+    _set_field(table, mix, "water_kg_m3", f"{water:g}")
+
+
+def _run_smoke_mixes(wd: Path, extra_row: str, mixes: dict, calibration: dict | None = None):
+    """The smoke scenario's mix table plus ``extra_row``, its config with ``mixes`` (and
+    ``calibration``) overridden, run once through the API: returns (workdir, config, table)."""
     table = wd / "mixes.csv"
-    # the smoke scenario's two mixes and a gradation what-if (the coarser sand)
-    table.write_text((REPO / ".test" / "data" / "mixes.csv").read_text().rstrip("\n") + "\n"
-                     "coarse_sand,396,181,744,1707,data/aggregates/fine_coarse_sand.csv,data/aggregates/coarse.csv,,\n")
+    table.write_text((REPO / ".test" / "data" / "mixes.csv").read_text().rstrip("\n") + "\n" + extra_row + "\n")
     cfg = yaml.safe_load(SMOKE.read_text())
-    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table), "seeds": [1], "model": "uniform"}
-    cfg["calibration"] = {**cfg.get("calibration", {}), "seeds": [1]}  # no scatter runs: keep it short
+    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table), **mixes}
+    if calibration:
+        cfg["calibration"] = {**cfg.get("calibration", {}), **calibration}
     cfile = wd / "config.yaml"
     cfile.write_text(yaml.safe_dump(cfg))
     ran = _api(wd, cfile, [SWEEP], dryrun=False)
     assert SWEEP in ran
     return wd, cfile, table
+
+
+@pytest.fixture(scope="module")
+def warm(tmp_path_factory):
+    """The smoke scenario's mix rules run once (real DEM beams) with the uniform sphere model, a
+    gradation what-if (the coarser sand) added; returns (workdir, config, table)."""
+    return _run_smoke_mixes(tmp_path_factory.mktemp("mixwf"),
+                            "coarse_sand,396,181,744,1707,data/aggregates/fine_coarse_sand.csv,data/aggregates/coarse.csv,,",
+                            {"seeds": [1], "model": "uniform"},
+                            {"seeds": [1]})  # no scatter runs: keep it short
 
 
 @pytest.mark.slow
@@ -122,35 +134,16 @@ def test_changing_one_mix_wc_reruns_exactly_that_mix(warm):
 
 
 # ------------------------------------------------------------------------------ graded packing model
-def _set_field(table: Path, mix: str, field: str, value: str) -> None:
-    rows = list(csv.DictReader(io.StringIO(table.read_text())))
-    for r in rows:
-        if r["name"] == mix:
-            r[field] = value
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-    w.writeheader()
-    w.writerows(rows)
-    table.write_text(buf.getvalue())
-
-
 @pytest.fixture(scope="module")
 def warm_graded(tmp_path_factory):
     """The smoke scenario's mixes and a 19 mm coarse aggregate with the smoke scenario's graded
     packing model (spheres from each mix's combined sieve curve above 9.5 mm, x0.6 to suit the 60 mm
     beam), run once: returns (workdir, config, table)."""
-    wd = tmp_path_factory.mktemp("mixwf_graded")
-    table = wd / "mixes.csv"
-    table.write_text((REPO / ".test" / "data" / "mixes.csv").read_text().rstrip("\n") + "\n"
-                     "coarse19,396,181,744,1707,data/aggregates/fine.csv,data/aggregates/coarse_no67.csv,,\n")
     cfg = yaml.safe_load(SMOKE.read_text())
-    cfg["mixes"] = {**cfg.get("mixes", {}), "table": str(table), "seeds": [1]}  # the smoke scenario's graded model
     assert cfg["mixes"]["model"] == "graded" and cfg["mixes"]["scale"] == 0.6
-    cfile = wd / "config.yaml"
-    cfile.write_text(yaml.safe_dump(cfg))
-    ran = _api(wd, cfile, [SWEEP], dryrun=False)
-    assert SWEEP in ran
-    return wd, cfile, table
+    return _run_smoke_mixes(tmp_path_factory.mktemp("mixwf_graded"),
+                            "coarse19,396,181,744,1707,data/aggregates/fine.csv,data/aggregates/coarse_no67.csv,,",
+                            {"seeds": [1]})
 
 
 @pytest.mark.slow

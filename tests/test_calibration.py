@@ -94,7 +94,12 @@ def test_cli_calibrate_bad_input(tmp_path, capsys):
     for argv in (["calibrate", "--targets", str(tmp_path / "none.yaml"), "--out", str(out)],
                  ["calibrate", "--targets", str(bad), "--out", str(out)],
                  ["calibrate", "--targets", "data/seed/material.yaml", "--seeds", "1", "1", "--out", str(out)],
-                 ["calibrate", "--targets", "data/seed/material.yaml", "--out", str(tmp_path / "c.txt")]):
+                 ["calibrate", "--targets", "data/seed/material.yaml", "--out", str(tmp_path / "c.txt")],
+                 ["calibrate", "--targets", "data/seed/material.yaml", "--out", str(out),
+                  "--gradation", str(tmp_path / "none.h5")],
+                 ["calibrate", "--targets", "data/seed/material.yaml", "--out", str(out),
+                  "--transfer-from", str(tmp_path / "none.h5")],
+                 ["calibrate", "--targets", "data/seed/material.yaml", "--out", str(out), "--dmin-mm", "-1"]):
         a = ap.parse_args(argv)
         assert a.func(a) == 2
         err = capsys.readouterr().err

@@ -188,8 +188,16 @@ def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(mo
     sw.comparison = mm(post_peak=2.1, peak=1.2)
     soft.delta_bic = 35.0 + F.AMBIGUOUS_BIC_GAP + 1.0
     assert F.decide(before, base, [soft, sw], None)[0] == "softening"
-    # nothing resolved by anyone: unexplained
-    assert F.decide(before, base, [stays], None)[0] == "unexplained"
+    # nothing resolved by anyone: with marginal flags only (< FLAG + 1) none, with a clear one unexplained
+    eff, _, why = F.decide(before, base, [stays], None)
+    assert eff == "none" and "marginal" in why
+    before = mm(post_peak=3.5, peak=1.5)
+    assert F.decide(before, _cand("baseline", 0, 0.0, before), [stays], None)[0] == "unexplained"
+    # a marginal flag that a candidate resolves with a decisive gain is not waved away
+    fix = _cand("surface_damage", 2, 40.0, mm(post_peak=1.0, peak=1.0))
+    fix.comparison = mm(post_peak=1.0, peak=1.0)
+    before = mm(post_peak=2.7, peak=1.5)
+    assert F.decide(before, _cand("baseline", 0, 0.0, before), [fix], None)[0] == "surface_damage"
 
 
 def test_small_budget_does_not_crash_a_refit_whose_quick_fit_spent_it(tmp_path):
@@ -281,3 +289,68 @@ def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
     M = 0.5 * w * (L * L / 4 - x * x) - 0.5 * w * ((Lt - L) / 2) ** 2
     dP = float(d._base_curve.load_N.max() - d._best_curve.load_N.max())
     assert dP == pytest.approx(2 * M / a, rel=0.03)
+
+
+def test_decide_with_nothing_flagged_tests_only_what_the_record_predicts(monkeypatch):
+    """No regime flagged: a fitted effect is never the answer, however much it gains (normal
+    variation); an effect the record predicts (stated density / loading rate) is, when it gains
+    more than DELTA_BIC_MIN, moves a regime one tolerance towards the record and flags nothing."""
+    import dem.diagnosis.fit as F
+    from dem.diagnosis.locate import FLAG, Mismatch
+
+    def mm(**sev):
+        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
+
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(peak=1.7, post_peak=1.1)
+    base = _cand("baseline", 0, 0.0, before)
+    fitted = _cand("strength_scatter", 1, 50.0, mm(peak=0.1, post_peak=0.5))
+    assert F.decide(before, base, [fitted], None)[0] == "none"
+    sw = _cand("self_weight", 0, 47.0, mm(peak=0.6, post_peak=1.0))
+    sw.predicted = True
+    eff, chosen, why = F.decide(before, base, [fitted, sw], None)
+    assert eff == "self_weight" and chosen is sw and "predicts" in why
+    sw.delta_bic = F.DELTA_BIC_MIN - 1.0  # not decisive
+    assert F.decide(before, base, [fitted, sw], None)[0] == "none"
+    sw.delta_bic = 47.0
+    sw.comparison = mm(peak=0.9, post_peak=2.3)  # it flags the post-peak
+    assert F.decide(before, base, [sw], None)[0] == "none"
+    sw.comparison = mm(peak=1.0, post_peak=1.0)  # moves nothing by a tolerance
+    assert F.decide(before, base, [sw], None)[0] == "none"
+
+
+def test_diagnose_tests_the_predicted_self_weight_on_a_null_slender_beam(tmp_path):
+    """A slender beam made WITHOUT self weight whose record states its density: the predicted self
+    weight is tried even when nothing is flagged, and rejected (it lowers the peak the record did
+    not lose): the answer is none, and no fitted candidate was tried."""
+    b = make_batch(2)
+    for i in range(2):
+        generate(tmp_path / f"ref{i}", b, None, "reference", seed=100 + i)
+    generate(tmp_path / "n", b, None, "slender", seed=4)
+    d = diagnose(tmp_path / "n", HingeSimulator(), references=[tmp_path / "ref0", tmp_path / "ref1"])
+    assert d.effect == "none" and not d.mismatch
+    assert [c["name"] for c in d.candidates] == ["self_weight"]
+    assert d.candidates[0]["delta_bic"] < 0
+
+
+def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(monkeypatch):
+    """When no candidate removes every flag, the best significant one that removes at least
+    PARTLY_EXPLAINED (80 %) of the mismatch beyond one tolerance, Σ max(0, s − 1)², is named
+    (with the fraction and what is left in the reason); one that removes less leaves the answer
+    unexplained."""
+    import dem.diagnosis.fit as F
+    from dem.diagnosis.locate import FLAG, Mismatch
+
+    def mm(**sev):
+        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
+
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(peak=9.0, pre_peak=8.0, post_peak=3.7)  # excess 64 + 49 + 7.29 = 120.29
+    base = _cand("baseline", 0, 0.0, before)
+    half = _cand("softening", 2, 600.0, mm(peak=6.0, pre_peak=5.0, post_peak=1.0))  # 25 + 16: 66 % removed
+    half.params = {"GF_factor": 0.3}
+    assert F.decide(before, base, [half], None)[0] == "unexplained"
+    most = _cand("flaw", 2, 400.0, mm(peak=1.0, pre_peak=1.0, post_peak=2.2, peak_displacement=4.1))
+    eff, chosen, why = F.decide(before, base, [half, most], None)
+    assert eff == "flaw" and chosen is most
+    assert f"{1 - (1.2 ** 2 + 3.1 ** 2) / 120.29:.0%}" in why and "post_peak, peak_displacement" in why

@@ -323,3 +323,69 @@ def test_strength_scatter_cov_bound_is_where_sections_lose_all_strength():
     p = s.params(beam(), None)[0]
     assert p.name == "cov" and p.hi == 0.5
     assert 0.5 * (1 + math.erf(-1.0 / p.hi / math.sqrt(2))) == pytest.approx(0.02275, abs=1e-4)
+
+
+def test_self_weight_significance_is_its_statics():
+    """The self weight counts when the test-load drop it causes, 2·M_sw/a with M_sw = ρ·g·b·d·L²/8,
+    exceeds twice ASTM C78's 5.7 % of the peak; with the record's density and such a size it is
+    predicted by the record (tested even with no flagged regime)."""
+    from types import SimpleNamespace as NS
+    from dem.diagnosis.effects.self_weight import SelfWeight
+    from dem.diagnosis.simulator import G_ACCEL
+    e = fx.get("self_weight")
+    # slender: span 1.8 m, load span 0.6 m, 100 x 80 mm, peak 1600 N
+    al = NS(span_m=1.8, load_span_m=0.6, width_m=0.1, depth_m=0.08, peak_N=1600.0)
+    w = 2400.0 * G_ACCEL * 0.1 * 0.08
+    f = SelfWeight.load_drop_fraction(2400.0, 1.8, 0.6, 0.1, 0.08, 1600.0)
+    assert f == pytest.approx(2 * (w * 1.8**2 / 8) / 0.6 / 1600.0, rel=1e-12)
+    assert f > 2 * 0.057 and e.significant({"density_kg_m3": 2400.0}, al)[0]
+    assert not e.significant({"density_kg_m3": 2400.0}, NS(**{**vars(al), "peak_N": 4000.0}))[0]
+    # the seed's beam (450 mm span, 105 mm square, ~20 kN): 0.6 % — not significant
+    seed = NS(span_m=0.45, load_span_m=0.15, width_m=0.105, depth_m=0.105, peak_N=20e3)
+    assert not e.significant({"density_kg_m3": 2400.0}, seed)[0]
+    inp = beam(length_m=1.9, width_m=0.1, depth_m=0.08, span_m=1.8, load_span_m=0.6)
+    rec = NS(material=NS(density_kg_m3=2400.0), specimen=NS(mass_kg=None), peak_load_N=1600.0)
+    assert e.predicted(inp, rec)
+    assert not e.predicted(inp, NS(material=NS(density_kg_m3=None), specimen=NS(mass_kg=None), peak_load_N=1600.0))
+    assert not e.predicted(beam(), NS(material=NS(density_kg_m3=2400.0), specimen=NS(mass_kg=None),
+                                      peak_load_N=20e3))
+
+
+def test_rate_effect_is_predicted_only_beyond_quasi_static_rates():
+    """At a lab's quasi-static crosshead rate (~0.002 mm/s) MC2010's gain is a few % (not
+    predicted); at 30 mm/s it exceeds twice ASTM C78's scatter and the record predicts it."""
+    r = fx.get("rate_effect")
+    slow, fast = beam(rate_m_per_s=2e-6), beam(rate_m_per_s=30e-3)
+    assert not r.predicted(slow, None) and r.predicted(fast, None)
+
+
+def test_flaw_quick_fit_finds_the_depth_where_the_crack_jumps_to_the_flaw():
+    """(Stand-in simulator.)  Score of a flaw away from mid-span: flat below the depth a* at which the flawed section
+    governs (crack stays at mid-span, crack-position misfit), rising above it (the peak drops):
+    the optimum is just above a*, which the grid (step 0.066·d) steps over and the bisection
+    finds to within step/2^QUICK_BISECT."""
+    from types import SimpleNamespace as NS
+    from dem.diagnosis.effects.flaw import Flaw
+    f, d, a_star, x = Flaw(), 0.1, 0.0190, -0.13
+    inp = beam(depth_m=d)
+
+    def curve(p):
+        moved = p["depth_m"] >= a_star
+        r = np.full(50, 100.0 + (3000.0 * (p["depth_m"] - a_star) if moved else 0.0))
+        return moved, r
+
+    ctx = NS(base_input=inp, record=None,
+             comparison=lambda eff, p: NS(residual=curve(p)[1], crack_chi2=0.0 if curve(p)[0] else 26.0),
+             measured=lambda eff, p: NS(crack_x_m=x if curve(p)[0] else 0.0))
+    f.fixed = lambda inp_, rec: {"x_m": x}
+    out = f.quick_fit(ctx)
+    step = (0.5 - 0.04) / (Flaw.QUICK_GRID - 1) * d
+    assert a_star <= out["depth_m"] <= a_star + step / 2 ** Flaw.QUICK_BISECT
+    # without the bisection the grid's first point past a* is the answer: far above it
+    Flaw.QUICK_BISECT, nb = 0, Flaw.QUICK_BISECT
+    try:
+        g = Flaw()
+        g.fixed = f.fixed
+        assert g.quick_fit(ctx)["depth_m"] > a_star + step / 4
+    finally:
+        Flaw.QUICK_BISECT = nb

@@ -199,6 +199,16 @@ def _clean(o):
     return o
 
 
+def _mismatch_out(before, chosen: CandidateFit | None) -> list[dict]:
+    """The located mismatch: the flagged regimes; when none is flagged and the answer is an
+    effect the record predicts, the regimes it moved by at least one tolerance (not flagged)."""
+    out = [m.to_dict() for m in before if m.flagged]
+    if not out and chosen is not None and chosen.predicted:
+        after = {m.regime: m.severity for m in chosen.mismatch_after}
+        out = [m.to_dict() for m in before if m.regime in after and m.severity - after[m.regime] >= 1.0]
+    return out
+
+
 def _fit_summary(c: CandidateFit) -> dict:
     m = c.comparison.metrics
     return {k: m.get(k) for k in FIT_KEYS}
@@ -250,13 +260,18 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     names = list(candidates) if candidates is not None else fx.names()
     fits: list[CandidateFit] = []
     skipped = []
-    if any(m.flagged for m in before):
-        for name in names:
-            eff = fx.get(name)
-            if not simulator.supports(name):
-                skipped.append(name)
-                continue
-            fits.append(refit(eff, ev, budget=budget))
+    any_flag = any(m.flagged for m in before)
+    for name in names:
+        eff = fx.get(name)
+        predicted = eff.predicted(inp, rec)
+        if not (any_flag or predicted):
+            continue  # nothing flagged: only what the record itself predicts is tested
+        if not simulator.supports(name):
+            skipped.append(name)
+            continue
+        f = refit(eff, ev, budget=budget)
+        f.predicted = bool(predicted)
+        fits.append(f)
     n_eff = score_all(baseline, fits, al) if fits else float("nan")
     effect, chosen, reason = decide(before, baseline, fits, al)
     ru = runner_up(chosen, fits)
@@ -269,7 +284,7 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     cal_d = cal.to_dict() if cal else None
     d = Diagnosis(
         record=str(rec.path), effect=effect, parameters=_params_out(chosen),
-        mismatch=[m.to_dict() for m in before if m.flagged] or [],
+        mismatch=_mismatch_out(before, chosen),
         fit_before=_fit_summary(baseline), fit_after=_fit_summary(best),
         candidates=[c.summary() for c in fits], reason=reason,
         baseline={"E_GPa": inp.material["E_Pa"] / 1e9, "ft_MPa": inp.material["ft_Pa"] / 1e6,

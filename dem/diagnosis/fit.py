@@ -14,8 +14,11 @@ plus those taken from the observation; χ²_crack = (crack-position distance / (
 plus the effect's prior penalty −2·ln p(θ)/p(mode) where physics gives a prior
 (:meth:`Effect.prior_penalty`, e.g. strength_scatter's cov).
 
-Decision (see :func:`decide`): ``none`` when the baseline is within tolerance in every regime;
-otherwise the best-scoring candidate that improves the BIC by more than DELTA_BIC_MIN = 10
+Decision (see :func:`decide`): when the baseline is within tolerance in every regime, only an
+effect the record itself predicts (:meth:`Effect.predicted`: the self weight of a stated density,
+the rate effect of a stated loading rate, each beyond the normal variation) is tried, and named
+when it improves the BIC by more than DELTA_BIC_MIN, moves a regime one tolerance towards the
+record and flags none (:func:`_predicted_when_unflagged`); else ``none``.  Otherwise the best-scoring candidate that improves the BIC by more than DELTA_BIC_MIN = 10
 ("very strong" evidence on Kass & Raftery's 1995 scale, JASA 90:773) and explains the located
 mismatch (every clearly flagged regime, severity >= FLAG + 1, falls below max(FLAG, half of what
 it was); marginal ones do not get worse; at least one flagged regime falls below FLAG — a
@@ -129,6 +132,8 @@ class CandidateFit:
     explains: bool = False
     note: str = ""
     prior_chi2: float = 0.0
+    #: the record itself fixes the effect's size (Effect.predicted): tested even with no flag
+    predicted: bool = False
 
     def summary(self) -> dict:
         return {"name": self.name, "enters": self.enters,
@@ -374,7 +379,7 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
                     c.explains = False
                     c.note = (c.note + "; " if c.note else "") + "not significant: " + why
     if not flagged:
-        return "none", None, "the baseline is within tolerance in every regime"
+        return _predicted_when_unflagged(before, baseline, cands, aligned)
     ok = [c for c in cands if c.explains and c.delta_bic > DELTA_BIC_MIN]
     # the flagged mismatch is reproduced by an effect whose size is within the normal variation
     # of a specimen (e.g. GF within its scatter, :meth:`Effect.significant`): the baseline with
@@ -413,12 +418,96 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
         return best.name, best, f"ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g} and it explains the flagged regimes"
     if normal:
         return _normal_variation(normal)
+    part = _partly_explaining(before, cands)
+    if part is not None:
+        c, frac, left = part
+        c.note = (c.note + "; " if c.note else "") + f"explains {frac:.0%} of the mismatch"
+        return c.name, c, (f"no candidate removes every flag, but {c.name} removes {frac:.0%} of the mismatch beyond "
+                           f"one tolerance (ΔBIC = {c.delta_bic:.1f}); left: {', '.join(left) or 'nothing flagged'} — "
+                           f"its form differs from the record's there (another simulator's or the lab's model "
+                           f"error), or a second effect is present")
+    def resolves_a_flag(c):
+        after = {m.regime: m.severity for m in c.mismatch_after}
+        return any(after.get(m.regime, 0.0) < FLAG for m in flagged)
+    if all(m.severity < FLAG + 1.0 for m in flagged) and not any(
+            c.delta_bic > DELTA_BIC_MIN and resolves_a_flag(c) for c in cands):
+        # only marginal flags (2–3 tolerances) and no candidate that resolves one of them gains
+        # decisively (ΔBIC > DELTA_BIC_MIN; what a candidate gains elsewhere is not evidence for
+        # the flagged mismatch): with
+        # some eight regimes compared, one of them at 2 tolerances is expected on a normal
+        # specimen about a third of the time (1 − 0.954⁸); at 3 tolerances, 2 % (1 − 0.9973⁸)
+        return "none", None, ("only marginal flags (" + ", ".join(f"{m.regime} {m.severity:.2f}" for m in flagged)
+                              + f" < {FLAG + 1:g} tolerances) and no candidate that resolves one improves "
+                                f"the fit decisively (ΔBIC > {DELTA_BIC_MIN:g}): within the chance of one regime of a normal "
+                                f"specimen reaching {FLAG:g} tolerances")
     if cands:
         b = max(cands, key=lambda c: c.delta_bic)
         why = (f"best candidate {b.name}: ΔBIC = {b.delta_bic:.1f}, explains flagged regimes: {b.explains}")
     else:
         why = "no candidate could be tried"
     return "unexplained", None, why
+
+
+def _predicted_when_unflagged(before: list[Mismatch], baseline: CandidateFit, cands: list[CandidateFit],
+                              aligned: Aligned) -> tuple[str, CandidateFit | None, str]:
+    """No regime is flagged: only an effect the record itself predicts (:meth:`Effect.predicted`:
+    the self weight of a stated density, the rate effect of a stated loading rate, each beyond
+    the normal variation) can still be the answer — a prediction tested against the baseline, not
+    a fit looking for a mismatch.  It is when it is significant at its fitted size, improves the
+    BIC by more than DELTA_BIC_MIN, moves some regime at least one tolerance towards the record,
+    makes none worse by more than 0.5 and flags none.  Fitted effects are not tried (on null
+    records a 1–2-parameter effect gains up to ΔBIC ≈ 50 by fitting normal variation)."""
+    sev0 = {m.regime: m.severity for m in before}
+    ok = []
+    for c in cands:
+        if not c.predicted:
+            continue
+        c.mismatch_after = locate(aligned, c.comparison)
+        after = {m.regime: m.severity for m in c.mismatch_after}
+        sig, why = fx.get(c.name).significant(c.params, aligned)
+        moved = any(sev0[r] - v >= 1.0 for r, v in after.items() if r in sev0)
+        worse = any(v > sev0.get(r, 0.0) + 0.5 for r, v in after.items())
+        c.explains = bool(sig and moved and not worse and not any(m.flagged for m in c.mismatch_after))
+        if not sig:
+            c.note = (c.note + "; " if c.note else "") + "not significant: " + why
+        if c.explains and c.delta_bic > DELTA_BIC_MIN:
+            ok.append(c)
+    if not ok:
+        return "none", None, "the baseline is within tolerance in every regime"
+    best = max(ok, key=lambda c: c.delta_bic)
+    best.note = (best.note + "; " if best.note else "") + "predicted by the record, tested with no regime flagged"
+    return best.name, best, (f"no regime is flagged, but the record predicts {best.name} (its size is fixed by "
+                             f"the record) and it fits better by ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g}, "
+                             f"moving the mismatch at least one tolerance towards the record")
+
+
+#: fraction of the mismatch beyond one tolerance, Σ_regimes max(0, severity − 1)², that a
+#: candidate must remove to be named when none removes every flag (:func:`_partly_explaining`)
+PARTLY_EXPLAINED = 0.8
+
+
+def _excess(ms) -> float:
+    return float(sum(max(0.0, m.severity - 1.0) ** 2 for m in ms))
+
+
+def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit]):
+    """The best-scoring significant candidate (ΔBIC > DELTA_BIC_MIN) that removes at least
+    PARTLY_EXPLAINED of the mismatch beyond one tolerance, E = Σ_regimes max(0, severity − 1)²
+    (every regime, new ones included), when none removes every flag: the record's simulator (or
+    the specimen) is not the baseline, so a candidate of the right physics can leave part of a
+    large mismatch (the shape of a flaw's or a damaged layer's curve is not the surrogate's).
+    Returns (fit, fraction removed, regimes still flagged) or None."""
+    e0 = _excess(before)
+    if e0 <= 0.0:
+        return None
+    best = None
+    for c in cands:
+        if c.delta_bic <= DELTA_BIC_MIN or not c.mismatch_after or "not significant" in c.note:
+            continue
+        frac = 1.0 - _excess(c.mismatch_after) / e0
+        if frac >= PARTLY_EXPLAINED and (best is None or c.delta_bic > best[0].delta_bic):
+            best = (c, frac, [m.regime for m in c.mismatch_after if m.flagged])
+    return best
 
 
 def _normal_variation(normal: list[CandidateFit]) -> tuple[str, None, str]:

@@ -82,6 +82,13 @@ class Effect:
         compliance and scatter).  Default: True (the fit's own comparison with the record decides)."""
         return True, ""
 
+    def predicted(self, inp: SimInput, rec) -> bool:
+        """Whether the record itself fixes this effect's size (a stated density for the self
+        weight, a stated loading rate for the rate effect) and that size is beyond the normal
+        variation of a specimen: such an effect is a prediction that can be tested even where no
+        regime of the baseline is flagged (:func:`dem.diagnosis.fit.decide`).  Default: False."""
+        return False
+
     def apply(self, inp: SimInput, params: dict[str, Any]) -> SimInput:
         """The simulation input with this effect switched on (re-simulation effects)."""
         return inp.with_effect(self.name, params)

@@ -4,8 +4,9 @@ the lowest (a flaw in the shear span must be deeper to win).  Lowers the peak, a
 local compliance, and puts the crack where the flaw is — possibly outside the middle third.
 Refit: depth fitted; x from the record's main crack (cracks.csv), else searched too.  The
 objective is flat below the depth at which the flawed section starts to govern (the crack stays
-where it was), so quick_fit scans the depth on a grid first (QUICK_GRID simulator calls) and the
-bounded search starts from the best of them."""
+where it was), so quick_fit scans the depth on a grid first (QUICK_GRID simulator calls), bisects for the
+depth at which the crack jumps to the flaw (QUICK_BISECT calls), and the bounded search keeps the
+best of them."""
 from __future__ import annotations
 
 import math
@@ -31,23 +32,48 @@ class Flaw(Effect):
         return {} if x is None else {"x_m": x}
 
     QUICK_GRID = 8
+    #: bisection steps on the depth at which the flawed section starts to govern
+    QUICK_BISECT = 5
 
     def quick_fit(self, ctx):
-        """Best depth of a grid 0.04..0.5·depth (x fixed from the record, or mid-span)."""
+        """Best depth of a grid 0.04..0.5·depth (x fixed from the record, or mid-span); then, where
+        the grid brackets the depth at which the crack jumps to the flaw, that threshold by
+        bisection (QUICK_BISECT calls): the score is discontinuous there — just below it the flaw
+        changes nothing, just above it the crack sits at the flaw with the least loss of peak —
+        so the best fit of a flaw that moved the crack but barely the peak lies on it, where a
+        grid or Brent's search steps over it."""
+        from ..fit import CRACK_IN_FIT
         ps = self.params(ctx.base_input, ctx.record)
         fixed = self.fixed(ctx.base_input, ctx.record)
         x = fixed.get("x_m", 0.0)
-        best = None
-        for a in np.linspace(0.04, 0.5, self.QUICK_GRID) * ctx.base_input.depth_m:
+        near = 0.5 * 0.1 * ctx.base_input.depth_m  # the crack "is at the flaw" within half a tolerance
+
+        def score(a):
             p = {"depth_m": float(a), "x_m": x}
             c = ctx.comparison(self, p)
-            rss = math.log(max(float(np.dot(c.residual, c.residual)), 1e-300))
-            from ..fit import CRACK_IN_FIT
+            v = math.log(max(float(np.dot(c.residual, c.residual)), 1e-300))
             if CRACK_IN_FIT:  # the refit's objective: the crack position is evidence too
-                rss += c.crack_chi2 / 30.0
-            if best is None or rss < best[0]:
-                best = (rss, p)
-        out = {"depth_m": best[1]["depth_m"]}
+                v += c.crack_chi2 / 30.0
+            return v, abs(ctx.measured(self, p).crack_x_m - x) <= near
+
+        grid = np.linspace(0.04, 0.5, self.QUICK_GRID) * ctx.base_input.depth_m
+        vals = [score(a) for a in grid]
+        best = min(zip(vals, grid), key=lambda t: t[0][0])
+        best = (best[0][0], float(best[1]))
+        moved = [m for _, m in vals]
+        if abs(x) > near and not moved[0] and any(moved):
+            j = moved.index(True)
+            lo, hi = (0.0 if j == 0 else float(grid[j - 1])), float(grid[j])
+            for _ in range(self.QUICK_BISECT):
+                mid = 0.5 * (lo + hi)
+                v, m = score(mid)
+                if m:
+                    hi = mid
+                    if v < best[0]:
+                        best = (v, mid)
+                else:
+                    lo = mid
+        out = {"depth_m": best[1]}
         if len(ps) > 1:
             out["x_m"] = x
         return out

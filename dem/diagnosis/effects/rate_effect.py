@@ -7,7 +7,10 @@ is known: a quasi-static record cannot be explained by this effect).
 Significance (:meth:`RateEffect.significant`): the strength gain at the fitted rate, DIF − 1 on ft,
 must exceed twice the normal specimen scatter of the modulus of rupture (2 × 5.7 %, ASTM C78/C78M
 precision statement, :data:`dem.diagnosis.locate.TAU_PEAK`); at quasi-static rates (ε̇ ~ 1e-6..1e-5
-s⁻¹) MC2010 gives 0–4 %: such a record's mismatch is not a rate effect."""
+s⁻¹) MC2010 gives 0–4 %: such a record's mismatch is not a rate effect.  When the gain at the record's stated rate is
+beyond that, the effect is *predicted* by the record (:meth:`RateEffect.predicted`) and tested
+against the baseline even where no regime is flagged (a +18 % strength gain is about 2.5 peak
+tolerances: the per-regime flags miss it when the specimen happens to be weak)."""
 from __future__ import annotations
 
 from ..hinge import nominal_strain_rate
@@ -33,6 +36,11 @@ class RateEffect(Effect):
             return True, ""
         return False, (f"the strength gain at this rate (MC2010 DIF {dif:.3f}) is within twice the normal "
                        f"specimen scatter ({2 * TAU_PEAK:.1%})")
+
+    def predicted(self, inp, rec):
+        from ..hinge import rate_factors
+        from ..locate import TAU_PEAK
+        return rate_factors(nominal_strain_rate(inp))[0] - 1.0 >= 2.0 * TAU_PEAK
 
     def quick_fit(self, ctx):
         return {"strain_rate_per_s": self.params(ctx.base_input, ctx.record)[0].default}

@@ -354,3 +354,33 @@ def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(monkeypa
     eff, chosen, why = F.decide(before, base, [half, most], None)
     assert eff == "flaw" and chosen is most
     assert f"{1 - (1.2 ** 2 + 3.1 ** 2) / 120.29:.0%}" in why and "post_peak, peak_displacement" in why
+
+
+def test_references_measure_the_flexural_to_stated_modulus_ratio(tmp_path):
+    """Companions whose stated E is 25 % above what their beams show (a cylinder's E, or another
+    simulator's) give E_factor = 1/1.25 from the net deflection's slope, and the baseline of a
+    record uses its stated E times it; without a deflection channel the ratio is not measured."""
+    import pandas as pd
+    import yaml
+    b = make_batch(6)
+    refs = []
+    for i in range(2):
+        p = tmp_path / f"ref{i}"
+        generate(p, b, None, "reference", seed=300 + i)
+        y = yaml.safe_load((p / "record.yaml").read_text())
+        y["material"]["E_GPa"] = round(1.25 * y["material"]["E_GPa"], 3)
+        (p / "record.yaml").write_text(yaml.safe_dump(y, sort_keys=False))
+        refs.append(load_record(p))
+    sim = HingeSimulator()
+    cal = calibrate_references(refs, sim)
+    assert cal.E_factor == pytest.approx(1 / 1.25, rel=0.05)
+    inp, _, notes = baseline_input(refs[0], cal)
+    assert inp.material["E_Pa"] == pytest.approx(refs[0].material.E_GPa * 1e9 * cal.E_factor)
+    assert "flexural-to-stated" in notes[0]
+    # the same references without their deflection channel: not measured
+    for i in range(2):
+        p = tmp_path / f"nod{i}"
+        generate(p, b, None, "reference", seed=300 + i)
+        c = pd.read_csv(p / "curve.csv")
+        c.drop(columns=["deflection_mm"]).to_csv(p / "curve.csv", index=False)
+    assert calibrate_references([load_record(tmp_path / f"nod{i}") for i in range(2)], sim).E_factor == 1.0

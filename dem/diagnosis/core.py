@@ -37,13 +37,16 @@ class Calibration:
     per_reference_compliance: list[float] = field(default_factory=list)
     rmse_N: list[float] = field(default_factory=list)
     allowance: Allowance = field(default_factory=Allowance)
+    #: flexural-to-stated modulus ratio measured on the references' net deflection (1: not measured)
+    E_factor: float = 1.0
 
     def to_dict(self) -> dict:
         return {"ft_MPa": self.ft_Pa / 1e6, "GF_N_per_m": self.GF_N_per_m,
                 "compliance_mm_per_kN": self.compliance_m_per_N * 1e6, "n_references": self.n_references,
                 "simulator_calls": self.simulator_calls, "references": self.references,
                 "per_reference_compliance_mm_per_kN": [c * 1e6 for c in self.per_reference_compliance],
-                "rmse_N": self.rmse_N, "model_error_allowance": self.allowance.to_dict()}
+                "rmse_N": self.rmse_N, "model_error_allowance": self.allowance.to_dict(),
+                "E_factor": self.E_factor}
 
 
 _CAL_CACHE: dict = {}
@@ -71,6 +74,38 @@ def _fit_compliance(al, cur) -> float:
     return float(max(C, 0.0))
 
 
+#: bounds of the flexural-to-stated modulus ratio taken from references (outside them the stated
+#: E or the deflection channel is wrong, not the model: the ratio is then not used)
+E_FACTOR_BOUNDS = (0.6, 1.6)
+
+
+def _E_factor(refs, als, inps, simulator) -> tuple[float, int]:
+    """The ratio of the references' flexural modulus to their stated E: each reference's
+    net-deflection (yoke) slope of the straight part over the baseline's (both compliance-free;
+    the elastic slope, bending and shear, is proportional to E), two fixed-point steps, geometric
+    mean.  The stated E is a cylinder's (ASTM C469) or another simulator's macroscopic one; the
+    beam's own initial slope differs from it by a systematic factor that the companions measure
+    (a model error left in the stiffness allowance otherwise: 20 % on DEM-made records).  1.0
+    when a reference has no deflection channel, or the ratio is outside E_FACTOR_BOUNDS.
+    Returns (factor, simulator calls)."""
+    if not refs or any(al.deflection_m is None for al in als):
+        return 1.0, 0
+    f, calls = 1.0, 0
+    for _ in range(2):
+        logs = []
+        for al, inp in zip(als, inps):
+            raw = simulator.simulate(inp.with_material(E_Pa=inp.material["E_Pa"] * f))
+            calls += 1
+            e = compare(al, measure(raw, inp.rate_m_per_s, 0.0)).metrics.get("net_stiffness_error_percent")
+            if e is None or not math.isfinite(e) or e <= -100.0:
+                return 1.0, calls
+            logs.append(math.log(f / (1.0 + e / 100.0)))
+        f = math.exp(float(np.mean(logs)))
+    if not (E_FACTOR_BOUNDS[0] <= f <= E_FACTOR_BOUNDS[1]):
+        return 1.0, calls
+    return float(f), calls
+
+
 def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: int = 60) -> Calibration:
     """Fit the baseline's free material parameters (ft, GF of the surrogate; whatever the
     simulator's ``material`` keys are otherwise) and the lab's normal compliance on companion
@@ -79,16 +114,21 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     30 % scatter) keeps GF where the curves do not inform it (a brittle drop after the peak leaves
     ft and GF traded against each other through the size effect).  The compliance of each
     reference by the linear least squares of compliance.quick_fit at every step; the normal
-    compliance = their mean."""
+    compliance = their mean.  Before that, when every reference has a net-deflection channel, the
+    stated E is scaled by the references' flexural-to-stated modulus ratio (:func:`_E_factor`),
+    and the baseline of a record uses the record's stated E times that ratio."""
     key = (tuple(str(r.path) for r in refs), tuple(os.path.getmtime(Path(r.path) / "curve.csv") if r.path else 0
                                                   for r in refs), getattr(simulator, "name", "?"))
     if key in _CAL_CACHE:
         return _CAL_CACHE[key]
     als = [align(r) for r in refs]
     inps = [SimInput.from_record(r) for r in refs]
+    Ef, fcalls = _E_factor(refs, als, inps, simulator)
+    if Ef != 1.0:
+        inps = [i.with_material(E_Pa=i.material["E_Pa"] * Ef) for i in inps]
     ft0 = float(np.mean([i.material["ft_Pa"] for i in inps]))
     GF0 = float(np.mean([i.material["GF_N_per_m"] for i in inps]))
-    calls = [0]
+    calls = [fcalls]
     state = {}
     from .fit import noise_n_eff
     n_effs = [noise_n_eff(al, len(al.grid_m)) for al in als]
@@ -118,7 +158,7 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     run(res.x)
     Cs, rms, cmps = state[tuple(np.round(res.x, 10))]
     cal = Calibration(ft0 * math.exp(res.x[0]), GF0 * math.exp(res.x[1]), float(np.mean(Cs)), len(refs), calls[0],
-                      [str(r.path) for r in refs], Cs, rms, Allowance.from_references(cmps, als))
+                      [str(r.path) for r in refs], Cs, rms, Allowance.from_references(cmps, als), Ef)
     _CAL_CACHE[key] = cal
     return cal
 
@@ -136,6 +176,10 @@ def baseline_input(rec: Record, cal: Calibration | None, compliance_m_per_N: flo
     C0 = 0.0
     if cal is not None:
         mat["ft_Pa"], mat["GF_N_per_m"] = cal.ft_Pa, cal.GF_N_per_m
+        if cal.E_factor != 1.0:
+            mat["E_Pa"] = mat["E_Pa"] * cal.E_factor
+            notes[0] += (f" × {cal.E_factor:.3f} (the references' flexural-to-stated modulus ratio, net "
+                         f"deflection) = {mat['E_Pa'] / 1e9:.3g} GPa")
         C0 = cal.compliance_m_per_N
         notes = [notes[0], f"ft = {cal.ft_Pa / 1e6:.3f} MPa, GF = {cal.GF_N_per_m:.1f} N/m, normal compliance "
                            f"{C0 * 1e6:.4g} mm/kN calibrated on {cal.n_references} reference record(s)"]

@@ -384,3 +384,18 @@ def test_references_measure_the_flexural_to_stated_modulus_ratio(tmp_path):
         c = pd.read_csv(p / "curve.csv")
         c.drop(columns=["deflection_mm"]).to_csv(p / "curve.csv", index=False)
     assert calibrate_references([load_record(tmp_path / f"nod{i}") for i in range(2)], sim).E_factor == 1.0
+
+
+def test_a_modulus_ratio_within_specimen_scatter_is_not_applied(tmp_path):
+    """Stated E 3 % above the beams' (within 2·5 %/√2 = 7 % of a two-specimen mean): E_factor 1."""
+    import yaml
+    b = make_batch(6)
+    refs = []
+    for i in range(2):
+        p = tmp_path / f"ref{i}"
+        generate(p, b, None, "reference", seed=300 + i)
+        y = yaml.safe_load((p / "record.yaml").read_text())
+        y["material"]["E_GPa"] = round(1.03 * y["material"]["E_GPa"], 3)
+        (p / "record.yaml").write_text(yaml.safe_dump(y, sort_keys=False))
+        refs.append(load_record(p))
+    assert calibrate_references(refs, HingeSimulator()).E_factor == 1.0

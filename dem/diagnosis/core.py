@@ -15,7 +15,7 @@ from dem.records import Record, load_record
 
 from . import effects as fx
 from .fit import CandidateFit, Evaluator, decide, refit, runner_up, score_all
-from .locate import Allowance, align, compare, locate
+from .locate import TAU_STIFFNESS, Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
 
 __all__ = ["Diagnosis", "diagnose", "calibrate_references", "Calibration", "baseline_input"]
@@ -86,7 +86,9 @@ def _E_factor(refs, als, inps, simulator) -> tuple[float, int]:
     mean.  The stated E is a cylinder's (ASTM C469) or another simulator's macroscopic one; the
     beam's own initial slope differs from it by a systematic factor that the companions measure
     (a model error left in the stiffness allowance otherwise: 20 % on DEM-made records).  1.0
-    when a reference has no deflection channel, or the ratio is outside E_FACTOR_BOUNDS.
+    when a reference has no deflection channel, when the ratio is outside E_FACTOR_BOUNDS, or
+    when |ln ratio| is within twice the standard error of n specimens' mean modulus,
+    2·TAU_STIFFNESS/√n (specimen scatter, not a systematic difference).
     Returns (factor, simulator calls)."""
     if not refs or any(al.deflection_m is None for al in als):
         return 1.0, 0
@@ -102,6 +104,11 @@ def _E_factor(refs, als, inps, simulator) -> tuple[float, int]:
             logs.append(math.log(f / (1.0 + e / 100.0)))
         f = math.exp(float(np.mean(logs)))
     if not (E_FACTOR_BOUNDS[0] <= f <= E_FACTOR_BOUNDS[1]):
+        return 1.0, calls
+    # a ratio within twice the standard error of a mean of n specimens' moduli (TAU_STIFFNESS
+    # each) is specimen scatter, not a systematic difference: not applied (it would only move
+    # the baseline by noise)
+    if abs(math.log(f)) <= 2.0 * TAU_STIFFNESS / math.sqrt(len(refs)):
         return 1.0, calls
     return float(f), calls
 

@@ -399,3 +399,18 @@ def test_a_modulus_ratio_within_specimen_scatter_is_not_applied(tmp_path):
         (p / "record.yaml").write_text(yaml.safe_dump(y, sort_keys=False))
         refs.append(load_record(p))
     assert calibrate_references(refs, HingeSimulator()).E_factor == 1.0
+
+
+def test_without_references_a_lab_compliance_does_not_hide_another_effect(tmp_path):
+    """No companions, no stated compliance: the baseline's machine is rigid, so the lab's ordinary
+    compliance in the crosshead is a mismatch.  Restrained rollers on top of it: compliance alone
+    leaves the peak flagged, so the fitted compliance is taken as the lab's and the rest diagnosed
+    on top of it — roller_friction, with the compliance in the notes.  A record whose only
+    mismatch is the compliance keeps that answer."""
+    b = make_batch(3)
+    generate(tmp_path / "rf", b, "roller_friction", "seed", seed=5, params={"mu": 0.5})
+    d = diagnose(tmp_path / "rf", HingeSimulator())
+    assert d.effect == "roller_friction"
+    assert any("crosshead compliance" in n and "taken as the lab's" in n for n in d.notes)
+    generate(tmp_path / "c", b, "compliance", "seed", seed=5, params={"factor": 2.0})
+    assert diagnose(tmp_path / "c", HingeSimulator()).effect == "compliance"

@@ -14,7 +14,7 @@ from scipy.optimize import minimize
 from dem.records import Record, load_record
 
 from . import effects as fx
-from .fit import CandidateFit, Evaluator, decide, refit, runner_up, score_all
+from .fit import DELTA_BIC_MIN, CandidateFit, Evaluator, decide, refit, runner_up, score_all
 from .locate import TAU_STIFFNESS, Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
 
@@ -274,6 +274,42 @@ def _params_out(c: CandidateFit | None) -> dict:
 
 def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
              candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None) -> Diagnosis:
+    """Diagnose one record (see :func:`_diagnose_once` for the arguments).
+
+    Without references and without a stated machine compliance the baseline's machine is rigid,
+    so a lab's ordinary machine and seating compliance is itself a mismatch, and its huge gain
+    in the crosshead would hide any other effect.  When compliance is the answer but leaves
+    regimes flagged (or the answer is ``unexplained`` and compliance gains decisively), the
+    compliance fitted on this record is taken as the lab's and the record is diagnosed again on
+    top of it: an effect found then is the answer (the compliance is reported in the notes);
+    else the first answer stands."""
+    d1 = _diagnose_once(record_dir, simulator, references, budget, candidates, compliance_m_per_N)
+    if references or compliance_m_per_N is not None:
+        return d1
+    comp = next((c for c in d1.candidates if c["name"] == "compliance"), None)
+    if comp is None or comp["delta_bic"] is None or comp["delta_bic"] <= DELTA_BIC_MIN:
+        return d1
+    left = any(m.get("flagged") for m in d1.mismatch_after) if d1.effect == "compliance" else d1.effect == "unexplained"
+    if not left:
+        return d1
+    C = float(comp["parameters"]["compliance_m_per_N"]["value"] or 0.0)
+    if C <= 0.0:
+        return d1
+    d2 = _diagnose_once(d1._aligned.rec if d1._aligned is not None else record_dir, simulator, references, budget,
+                        candidates, C)
+    if d2.effect in ("none", "unexplained", "compliance"):
+        d1.notes.append(f"with the fitted crosshead compliance {C * 1e6:.4g} mm/kN taken as the lab's, the rest "
+                        f"was diagnosed again: {d2.effect} ({d2.reason[:160]}); the first answer stands")
+        return d1
+    d2.notes.append(f"no references: the crosshead compliance {C * 1e6:.4g} mm/kN fitted on this record (ΔBIC "
+                    f"{comp['delta_bic']:.1f} against a rigid machine) is taken as the lab's machine and seating "
+                    f"compliance, and the mismatch it leaves diagnosed on top of it")
+    d2.simulator_calls += d1.simulator_calls
+    return d2
+
+
+def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
+                   candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None) -> Diagnosis:
     """Diagnose one record.
 
     record_dir : a record folder (or a loaded :class:`Record`).

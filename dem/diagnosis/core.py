@@ -15,7 +15,7 @@ from dem.records import Record, load_record
 
 from . import effects as fx
 from .fit import DELTA_BIC_MIN, CandidateFit, Evaluator, decide, refit, runner_up, score_all
-from .locate import TAU_STIFFNESS, Allowance, align, compare, locate
+from .locate import FLAG, TAU_STIFFNESS, Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
 
 __all__ = ["Diagnosis", "diagnose", "calibrate_references", "Calibration", "baseline_input"]
@@ -279,7 +279,8 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     Without references and without a stated machine compliance the baseline's machine is rigid,
     so a lab's ordinary machine and seating compliance is itself a mismatch, and its huge gain
     in the crosshead would hide any other effect.  When compliance is the answer but leaves
-    regimes flagged (or the answer is ``unexplained`` and compliance gains decisively), the
+    regimes flagged — a clear flag (≥ FLAG + 1) or one other than a marginal peak — (or the
+    answer is ``unexplained`` and compliance gains decisively), the
     compliance fitted on this record is taken as the lab's and the record is diagnosed again on
     top of it: an effect found then is the answer (the compliance is reported in the notes);
     else the first answer stands."""
@@ -289,8 +290,14 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     comp = next((c for c in d1.candidates if c["name"] == "compliance"), None)
     if comp is None or comp["delta_bic"] is None or comp["delta_bic"] <= DELTA_BIC_MIN:
         return d1
-    left = any(m.get("flagged") for m in d1.mismatch_after) if d1.effect == "compliance" else d1.effect == "unexplained"
-    if not left:
+    if d1.effect == "compliance":
+        # what compliance leaves: a marginal peak flag alone is no reason to look further — with
+        # no companions ft is the record's splitting strength through MC2010, uncertain by more
+        # than that, and one marginal flag is expected on a third of normal specimens
+        left = [m for m in d1.mismatch_after if m.get("flagged")]
+        if not any(m["severity"] >= FLAG + 1.0 or m["regime"] != "peak" for m in left):
+            return d1
+    elif d1.effect != "unexplained":
         return d1
     C = float(comp["parameters"]["compliance_m_per_N"]["value"] or 0.0)
     if C <= 0.0:

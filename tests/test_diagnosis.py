@@ -356,21 +356,27 @@ def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(monkeypa
     assert f"{1 - (1.2 ** 2 + 3.1 ** 2) / 120.29:.0%}" in why and "post_peak, peak_displacement" in why
 
 
+def _refs_stating_E(tmp_path, batch, factor):
+    """Two normal reference records whose record.yaml states ``factor`` × their batch's E."""
+    import yaml
+    refs = []
+    for i in range(2):
+        p = tmp_path / f"ref{i}"
+        generate(p, batch, None, "reference", seed=300 + i)
+        y = yaml.safe_load((p / "record.yaml").read_text())
+        y["material"]["E_GPa"] = round(factor * y["material"]["E_GPa"], 3)
+        (p / "record.yaml").write_text(yaml.safe_dump(y, sort_keys=False))
+        refs.append(load_record(p))
+    return refs
+
+
 def test_references_measure_the_flexural_to_stated_modulus_ratio(tmp_path):
     """Companions whose stated E is 25 % above what their beams show (a cylinder's E, or another
     simulator's) give E_factor = 1/1.25 from the net deflection's slope, and the baseline of a
     record uses its stated E times it; without a deflection channel the ratio is not measured."""
     import pandas as pd
-    import yaml
     b = make_batch(6)
-    refs = []
-    for i in range(2):
-        p = tmp_path / f"ref{i}"
-        generate(p, b, None, "reference", seed=300 + i)
-        y = yaml.safe_load((p / "record.yaml").read_text())
-        y["material"]["E_GPa"] = round(1.25 * y["material"]["E_GPa"], 3)
-        (p / "record.yaml").write_text(yaml.safe_dump(y, sort_keys=False))
-        refs.append(load_record(p))
+    refs = _refs_stating_E(tmp_path, b, 1.25)
     sim = HingeSimulator()
     cal = calibrate_references(refs, sim)
     assert cal.E_factor == pytest.approx(1 / 1.25, rel=0.05)
@@ -388,16 +394,7 @@ def test_references_measure_the_flexural_to_stated_modulus_ratio(tmp_path):
 
 def test_a_modulus_ratio_within_specimen_scatter_is_not_applied(tmp_path):
     """Stated E 3 % above the beams' (within 2·5 %/√2 = 7 % of a two-specimen mean): E_factor 1."""
-    import yaml
-    b = make_batch(6)
-    refs = []
-    for i in range(2):
-        p = tmp_path / f"ref{i}"
-        generate(p, b, None, "reference", seed=300 + i)
-        y = yaml.safe_load((p / "record.yaml").read_text())
-        y["material"]["E_GPa"] = round(1.03 * y["material"]["E_GPa"], 3)
-        (p / "record.yaml").write_text(yaml.safe_dump(y, sort_keys=False))
-        refs.append(load_record(p))
+    refs = _refs_stating_E(tmp_path, make_batch(6), 1.03)
     assert calibrate_references(refs, HingeSimulator()).E_factor == 1.0
 
 

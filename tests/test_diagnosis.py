@@ -409,5 +409,6 @@ def test_without_references_a_lab_compliance_does_not_hide_another_effect(tmp_pa
     d = diagnose(tmp_path / "rf", HingeSimulator())
     assert d.effect == "roller_friction"
     assert any("crosshead compliance" in n and "taken as the lab's" in n for n in d.notes)
+    assert not any("given by the user" in n or "machine taken as rigid" in n for n in d.notes)
     generate(tmp_path / "c", b, "compliance", "seed", seed=5, params={"factor": 2.0})
     assert diagnose(tmp_path / "c", HingeSimulator()).effect == "compliance"

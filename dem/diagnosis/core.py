@@ -308,6 +308,8 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
         d1.notes.append(f"with the fitted crosshead compliance {C * 1e6:.4g} mm/kN taken as the lab's, the rest "
                         f"was diagnosed again: {d2.effect} ({d2.reason[:160]}); the first answer stands")
         return d1
+    # its compliance was not the user's, and its machine is not rigid
+    d2.notes = [n for n in d2.notes if "given by the user" not in n and "machine taken as rigid" not in n]
     d2.notes.append(f"no references: the crosshead compliance {C * 1e6:.4g} mm/kN fitted on this record (ΔBIC "
                     f"{comp['delta_bic']:.1f} against a rigid machine) is taken as the lab's machine and seating "
                     f"compliance, and the mismatch it leaves diagnosed on top of it")

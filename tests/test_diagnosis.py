@@ -354,6 +354,10 @@ def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(monkeypa
     eff, chosen, why = F.decide(before, base, [half, most], None)
     assert eff == "flaw" and chosen is most
     assert f"{1 - (1.2 ** 2 + 3.1 ** 2) / 120.29:.0%}" in why and "post_peak, peak_displacement" in why
+    # one within the normal variation (GF within twice its scatter) is not named, however much it removes
+    normal = _cand("softening", 2, 900.0, mm(peak=1.0, pre_peak=1.0, post_peak=2.2))
+    normal.params = {"GF_factor": 0.9}
+    assert F.decide(before, base, [normal], None)[0] == "unexplained"
 
 
 def _refs_stating_E(tmp_path, batch, factor):

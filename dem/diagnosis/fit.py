@@ -418,7 +418,7 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
         return best.name, best, f"ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g} and it explains the flagged regimes"
     if normal:
         return _normal_variation(normal)
-    part = _partly_explaining(before, cands)
+    part = _partly_explaining(before, cands, aligned)
     if part is not None:
         c, frac, left = part
         c.note = (c.note + "; " if c.note else "") + f"explains {frac:.0%} of the mismatch"
@@ -490,7 +490,7 @@ def _excess(ms) -> float:
     return float(sum(max(0.0, m.severity - 1.0) ** 2 for m in ms))
 
 
-def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit]):
+def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit], aligned: Aligned | None = None):
     """The best-scoring significant candidate (ΔBIC > DELTA_BIC_MIN) that removes at least
     PARTLY_EXPLAINED of the mismatch beyond one tolerance, E = Σ_regimes max(0, severity − 1)²
     (every regime, new ones included), when none removes every flag: the record's simulator (or
@@ -503,6 +503,8 @@ def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit]):
     best = None
     for c in cands:
         if c.delta_bic <= DELTA_BIC_MIN or not c.mismatch_after or "not significant" in c.note:
+            continue
+        if not fx.get(c.name).significant(c.params, aligned)[0]:
             continue
         frac = 1.0 - _excess(c.mismatch_after) / e0
         if frac >= PARTLY_EXPLAINED and (best is None or c.delta_bic > best[0].delta_bic):

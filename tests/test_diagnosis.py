@@ -155,6 +155,12 @@ def test_runner_up_evidence_ratio():
     assert runner_up(None, [a, b]) is None
 
 
+def _mismatches(**sev):
+    """Located mismatches by regime with the given severities (flagged at >= FLAG)."""
+    from dem.diagnosis.locate import FLAG, Mismatch
+    return [Mismatch(r, v, flagged=v >= FLAG) for r, v in sev.items()]
+
+
 def _cand(name, k, dbic, after):
     from dem.diagnosis.fit import CandidateFit
     c = CandidateFit(name, "material", {}, {}, k, 0, 1.0, 10, 0.0, comparison=after, curve=None)
@@ -167,11 +173,7 @@ def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(mo
     (2) a prediction with no free parameter within AMBIGUOUS_BIC_GAP of a fitted best one is the
     answer, outside that gap the better fit is."""
     import dem.diagnosis.fit as F
-    from dem.diagnosis.locate import FLAG, Mismatch
-
-    def mm(**sev):
-        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
-
+    mm = _mismatches
     monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(post_peak=2.7, peak=1.5)
     base = _cand("baseline", 0, 0.0, before)
@@ -217,11 +219,7 @@ def test_decide_known_load_first_then_the_better_fit(monkeypatch):
     scores better (what it gains beyond that is model error); one that leaves a flag, or moves it
     by less than a tolerance (a load too small to matter), is not."""
     import dem.diagnosis.fit as F
-    from dem.diagnosis.locate import FLAG, Mismatch
-
-    def mm(**sev):
-        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
-
+    mm = _mismatches
     monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=3.6, post_peak=2.4)
     base = _cand("baseline", 0, 0.0, before)
@@ -248,11 +246,7 @@ def test_decide_none_when_an_effect_within_normal_variation_reproduces_the_misma
     well as any significant candidate the answer is none; a significant candidate that scores
     better is named."""
     import dem.diagnosis.fit as F
-    from dem.diagnosis.locate import FLAG, Mismatch
-
-    def mm(**sev):
-        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
-
+    mm = _mismatches
     monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(post_peak=2.7, crack_height=3.1)
     base = _cand("baseline", 0, 0.0, before)
@@ -296,11 +290,7 @@ def test_decide_with_nothing_flagged_tests_only_what_the_record_predicts(monkeyp
     variation); an effect the record predicts (stated density / loading rate) is, when it gains
     more than DELTA_BIC_MIN, moves a regime one tolerance towards the record and flags nothing."""
     import dem.diagnosis.fit as F
-    from dem.diagnosis.locate import FLAG, Mismatch
-
-    def mm(**sev):
-        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
-
+    mm = _mismatches
     monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=1.7, post_peak=1.1)
     base = _cand("baseline", 0, 0.0, before)
@@ -339,11 +329,7 @@ def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(monkeypa
     (with the fraction and what is left in the reason); one that removes less leaves the answer
     unexplained."""
     import dem.diagnosis.fit as F
-    from dem.diagnosis.locate import FLAG, Mismatch
-
-    def mm(**sev):
-        return [Mismatch(r, s, flagged=s >= FLAG) for r, s in sev.items()]
-
+    mm = _mismatches
     monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=9.0, pre_peak=8.0, post_peak=3.7)  # excess 64 + 49 + 7.29 = 120.29
     base = _cand("baseline", 0, 0.0, before)

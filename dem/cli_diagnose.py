@@ -35,9 +35,10 @@ class _Bad(Exception):
 
 
 def _add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("record", metavar="RECORD_DIR", help="record folder")
-    p.add_argument("--reference", action="append", default=[], metavar="RECORD_DIR",
-                   help="companion specimen of the same batch taken as normal (repeatable)")
+    p.add_argument("record", metavar="RECORD_DIR", nargs="?", default=None, help="record folder")
+    p.add_argument("--reference", action="extend", nargs="+", default=[], metavar="RECORD_DIR",
+                   help="companion specimen(s) of the same batch taken as normal (--reference A B, or "
+                        "--reference A --reference B)")
     p.add_argument("--simulator", default="hinge", choices=["hinge", "dem"],
                    help="hinge: fast cohesive-hinge surrogate (default); dem: the DEM flexure run")
     p.add_argument("--budget", type=int, default=40, help="simulator calls per candidate refit (default 40)")
@@ -100,6 +101,10 @@ def handler(args) -> int:
     from dem.records import RecordError
 
     try:
+        if args.record is None:
+            raise _Bad("RECORD_DIR is missing" + (" (a list after --reference takes every folder that follows it: "
+                                                  "put RECORD_DIR first, or end the list with --)"
+                                                  if args.reference else ""))
         if args.budget < 1:
             raise _Bad(f"--budget: must be >= 1, got {args.budget}")
         C = None
@@ -122,8 +127,14 @@ def handler(args) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except ValueError as e:
-        print(f"error: {args.record}: {e}", file=sys.stderr)
+        msg = str(e)
+        # a message that names its file already (a reference's, say) is not prefixed with the record's
+        named = any(t in msg for t in ("record.yaml", "curve.csv", "cracks.csv", str(args.record)))
+        print(f"error: {msg}" if named else f"error: {args.record}: {msg}", file=sys.stderr)
         return 2
+    for n in d.notes:
+        if n.startswith("record warning: "):
+            print(f"warning: {n[len('record warning: '):]}", file=sys.stderr)
     from dem.diagnosis.report import plot_diagnosis, write_json
     if args.plot:
         plot_diagnosis(d, args.plot)

@@ -14,17 +14,19 @@ kg, GPa, MPa); :meth:`Curve.si` gives the curve in s, N, m for the solver side.
 
 Every problem raises :class:`RecordError` (a ValueError) naming the file, the 1-based line of a
 CSV (line 1 is the header) or the yaml key, and the rule broken: missing file, missing or unknown
-column, missing key, wrong type, NaN/inf, time not strictly increasing, non-positive dimension,
+column (a misspelt one: an extra channel the format does not have is left out with a warning),
+missing key, wrong type, NaN/inf, time that decreases (repeated stamps are kept, with a warning), non-positive dimension,
 geometry that cannot be (span > length, load span >= span, crack outside the beam) and units that
 cannot be right (lengths outside 10..10 000 mm, E outside 1..200 GPa, a peak flexural stress
 outside 0.05..50 MPa, a crosshead that moves at a rate far from the stated one, ...).
 Keys of record.yaml that are not in the format are kept in ``Record.extra`` with a warning in
-``Record.warnings``, except those that look like a known key in other units (``span_m``,
+``Record.warnings`` (with the closest key of the format when one is close), except those that look like a known key in other units (``span_m``,
 ``E_MPa``), which are errors.
 """
 from __future__ import annotations
 
 import csv
+import difflib
 import io
 import math
 import os
@@ -85,7 +87,7 @@ class RecordError(ValueError):
         if line is not None:
             where += f": line {line}"
         if field is not None:
-            where += f": {'column' if line is not None else 'field'} {field!r}"
+            where += f": {'column' if self.file.endswith('.csv') else 'field'} {field!r}"
         super().__init__(f"{where}: {message}")
 
 
@@ -224,12 +226,12 @@ def _key_lines(text: str) -> dict[str, int]:
     return out
 
 
-_NUMERIC_TEXT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)$")
+_NUMERIC_TEXT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 
 def _number(file, key: str, v: Any, lines: Mapping[str, int]) -> float:
     if isinstance(v, str) and _NUMERIC_TEXT.match(v.strip()):
-        v = float(v)  # PyYAML (YAML 1.1) reads 2e-3 (no dot) as text; accept it as the number it is
+        v = float(v)  # PyYAML (YAML 1.1) reads 2e-3 (no dot) as text, and "30.5" quoted is text: numbers
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise RecordError(file, f"must be a number, got {v!r} ({type(v).__name__})", field=key, line=lines.get(key))
     v = float(v)
@@ -274,7 +276,9 @@ def _parse_yaml(d: Any, file, lines: Mapping[str, int]) -> tuple[dict, list[str]
                 raise RecordError(file, f"unknown key; the format has {section}.{stems[_stem(str(k))]} "
                                         "(units are part of the key name)", field=name, line=lines.get(name))
             extra[name] = sec[k]
-            warnings.append(f"{os.fspath(file)}: unknown key {name!r} kept in Record.extra")
+            close = difflib.get_close_matches(str(k), sorted(known), n=1, cutoff=0.75)
+            warnings.append(f"{os.fspath(file)}: line {lines.get(name, '?')}: unknown key {name!r} NOT used (kept in "
+                            f"Record.extra)" + (f"; did you mean {section}.{close[0]}?" if close else ""))
         vals: dict[str, Any] = {}
         for k, required in keys:
             name = f"{section}.{k}"
@@ -343,8 +347,11 @@ def _check_yaml_values(out: dict, file, lines: Mapping[str, int]) -> None:
 
 # ------------------------------------------------------------------------------------------ csv
 
-def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...]) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    """Read a numeric CSV strictly. Returns ({column: array}, 1-based line number of each row)."""
+def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...],
+                warnings: list[str] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Read a numeric CSV strictly. Returns ({column: array}, 1-based line number of each row).
+    A column the format does not have is left out, with a warning in ``warnings`` (another tool
+    may write more channels, e.g. a temperature); its cells are not read."""
     try:
         text = path.read_text().lstrip("\ufeff")  # tolerate a UTF-8 byte-order mark
     except FileNotFoundError:
@@ -357,9 +364,19 @@ def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...]
     except StopIteration:
         raise RecordError(path, "empty file (no header line)", line=1) from None
     header = [h.strip() for h in header]
+    known = set(required + optional)
     for h in header:
-        if h not in required + optional:
-            raise RecordError(path, f"unknown column (allowed: {', '.join(required + optional)})", line=1, field=h)
+        if h not in known:
+            close = difflib.get_close_matches(h, sorted(known), n=1, cutoff=0.75)
+            if close or len(header) == 1:
+                # a misspelt name of a channel the format has (its units are in the name), or one
+                # column only (another separator than the comma): an error, not a channel to drop
+                raise RecordError(path, f"unknown column (allowed: {', '.join(required + optional)})"
+                                  + (f"; did you mean {close[0]!r}?" if close else "; the separator must be a comma"),
+                                  line=1, field=h)
+            if warnings is not None:
+                warnings.append(f"{os.fspath(path)}: line 1: column {h!r} is not in the format: left out")
+    use = [j for j, h in enumerate(header) if h in known]
     for h in required:
         if h not in header:
             raise RecordError(path, f"missing required column (header: {', '.join(header)})", line=1, field=h)
@@ -375,8 +392,8 @@ def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...]
         if len(row) != len(header):
             raise RecordError(path, f"has {len(row)} values, the header has {len(header)}", line=line)
         vals = []
-        for h, c in zip(header, row):
-            c = c.strip()
+        for j in use:
+            h, c = header[j], row[j].strip()
             try:
                 v = float(c)
             except ValueError:
@@ -386,8 +403,8 @@ def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...]
             vals.append(v)
         data.append(vals)
         lines.append(line)
-    arr = np.array(data, dtype=float).reshape(len(data), len(header))
-    return {h: arr[:, j].copy() for j, h in enumerate(header)}, np.asarray(lines, dtype=int)
+    arr = np.array(data, dtype=float).reshape(len(data), len(use))
+    return {header[j]: arr[:, i].copy() for i, j in enumerate(use)}, np.asarray(lines, dtype=int)
 
 
 def _check_curve(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Specimen, st: Setup) -> None:
@@ -395,11 +412,13 @@ def _check_curve(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Sp
     n = len(t)
     if n < MIN_CURVE_ROWS:
         raise RecordError(file, f"has {n} data rows, at least {MIN_CURVE_ROWS} are needed")
-    bad = np.nonzero(np.diff(t) <= 0)[0]
+    bad = np.nonzero(np.diff(t) < 0)[0]
     if bad.size:
         i = bad[0] + 1
-        raise RecordError(file, f"time must increase strictly: {t[i]:g} s follows {t[i - 1]:g} s (line {lines[i - 1]})",
+        raise RecordError(file, f"time must not decrease: {t[i]:g} s follows {t[i - 1]:g} s (line {lines[i - 1]})",
                           line=int(lines[i]), field="time_s")
+    if t[-1] <= t[0]:
+        raise RecordError(file, f"time does not advance (every row at {t[0]:g} s)", line=int(lines[-1]), field="time_s")
     if t[0] < 0:
         raise RecordError(file, f"time must be >= 0, got {t[0]:g}", line=int(lines[0]), field="time_s")
     ipk = int(np.argmax(P))
@@ -413,10 +432,13 @@ def _check_curve(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Sp
                           line=int(lines[ipk]), field="load_N")
     for name in ("crosshead_mm", "deflection_mm", "cmod_mm"):
         if name in cols:
-            j = int(np.argmax(np.abs(cols[name])))
-            if abs(cols[name][j]) > sp.depth_mm:
-                raise RecordError(file, f"|{cols[name][j]:g}| mm exceeds the beam depth {sp.depth_mm:g} mm "
-                                        "(micrometres instead of mm?)", line=int(lines[j]), field=name)
+            # the range, not the value: a channel may carry an absolute position (an offset)
+            v = cols[name]
+            j = int(np.argmax(np.abs(v - v[0])))
+            if np.ptp(v) > sp.depth_mm:
+                raise RecordError(file, f"the channel spans {np.ptp(v):g} mm (to {v[j]:g} mm at this line from "
+                                        f"{v[0]:g} mm), more than the beam depth {sp.depth_mm:g} mm (micrometres "
+                                        "instead of mm?)", line=int(lines[j]), field=name)
     # the crosshead must move at roughly the stated rate (catches s/min or mm/m mix-ups)
     slope = float(np.polyfit(t - t[0], x, 1)[0]) if t[-1] > t[0] else 0.0
     ratio = slope / st.rate_mm_per_s
@@ -461,13 +483,18 @@ def load_record(path: str | os.PathLike) -> Record:
     lines = _key_lines(text)
     typed, warnings, extra = _parse_yaml(d, yfile, lines)
     cfile = folder / "curve.csv"
-    cols, clines = _read_table(cfile, *CURVE_COLUMNS)
+    cols, clines = _read_table(cfile, *CURVE_COLUMNS, warnings=warnings)
+    if not np.all(np.diff(cols["time_s"]) > 0) and np.all(np.diff(cols["time_s"]) >= 0):
+        warnings.append(f"{os.fspath(cfile)}: column 'time_s': repeated time stamps (a coarse logger?): kept; the "
+                        "diagnosis orders the samples by row")
     _check_curve(cols, clines, cfile, typed["specimen"], typed["setup"])
     curve = Curve(**cols)
     cracks = None
     kfile = folder / "cracks.csv"
-    if kfile.exists():
-        kcols, klines = _read_table(kfile, *CRACK_COLUMNS)
+    if kfile.exists() and not kfile.read_text().strip("\ufeff \t\r\n"):
+        warnings.append(f"{os.fspath(kfile)}: empty file: taken as no cracks recorded")
+    elif kfile.exists():
+        kcols, klines = _read_table(kfile, *CRACK_COLUMNS, warnings=warnings)
         _check_cracks(kcols, klines, kfile, typed["specimen"])
         cracks = Cracks(**kcols)
     return Record(typed["id"], typed["specimen"], typed["setup"], typed["material"], curve, cracks,

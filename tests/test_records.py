@@ -129,7 +129,7 @@ def test_csv_non_monotone_time(good):
     def swap(L):
         L[10], L[11] = L[11], L[10]
     _edit_csv(good, swap)
-    _expect(good, "curve.csv", "increase strictly", line=12, field="time_s")  # L[11] is line 12
+    _expect(good, "curve.csv", "must not decrease", line=12, field="time_s")  # L[11] is line 12
 
 
 def test_csv_load_in_kN(good):
@@ -257,3 +257,72 @@ def test_seating_toe_absent(rng):
     t, x, P = synthetic_curve(rng, n=600, toe_mm=1e-6, sigma_N=30.0)
     s = rec.seating_toe(x, P)
     assert not s.present and abs(s.zero_mm) < 0.004
+
+
+# ---- what other tools write: accepted (with a warning where something is left out)
+
+def test_extra_channel_is_left_out_with_a_warning(good):
+    ref = rec.load_record(good)
+    _edit_csv(good, lambda L: [L.__setitem__(i, s + ("," + ("temperature_C" if i == 0 else "21.5")))
+                               for i, s in enumerate(L)])
+    r = rec.load_record(good)
+    assert set(r.curve.columns()) == set(ref.curve.columns())
+    np.testing.assert_array_equal(r.curve.load_N, ref.curve.load_N)
+    assert any("temperature_C" in w and "left out" in w for w in r.warnings)
+
+
+def test_misspelt_channel_is_an_error_with_the_close_name(good):
+    _edit_csv(good, lambda L: L.__setitem__(0, L[0].replace("crosshead_mm", "crosshed_mm")))
+    _expect(good, "curve.csv", "did you mean 'crosshead_mm'", line=1, field="crosshed_mm")
+
+
+def test_quoted_numbers_in_yaml_are_numbers(good):
+    p = good / "record.yaml"
+    p.write_text(p.read_text().replace("span_mm: 450.0", 'span_mm: "450.0"').replace("E_GPa: 30.0", "E_GPa: '30'"))
+    r = rec.load_record(good)
+    assert r.setup.span_mm == 450.0 and r.material.E_GPa == 30.0
+
+
+def test_misspelt_yaml_key_warns_with_the_close_key(good):
+    _edit_yaml(good, lambda d: d["material"].__setitem__("ft_splt_MPa", d["material"].pop("ft_split_MPa")))
+    r = rec.load_record(good)
+    assert r.material.ft_split_MPa is None
+    assert any("material.ft_splt_MPa" in w and "NOT used" in w and "material.ft_split_MPa" in w for w in r.warnings)
+
+
+def test_repeated_time_stamps_are_kept_with_a_warning(good):
+    def coarse(L):
+        for i in range(1, len(L)):
+            c = L[i].split(",")
+            c[0] = repr(float(round(float(c[0]) / 4.0) * 4.0))
+            L[i] = ",".join(c)
+    _edit_csv(good, coarse)
+    r = rec.load_record(good)
+    assert np.any(np.diff(r.curve.time_s) == 0) and len(r.curve) == 400
+    assert any("repeated time stamps" in w for w in r.warnings)
+
+
+def test_absolute_crosshead_position_is_accepted(good):
+    ref = rec.load_record(good)
+
+    def offset(L):
+        for i in range(1, len(L)):
+            c = L[i].split(",")
+            c[2] = repr(float(c[2]) + 150.0)
+            L[i] = ",".join(c)
+    _edit_csv(good, offset)
+    r = rec.load_record(good)
+    np.testing.assert_allclose(r.curve.crosshead_mm - 150.0, ref.curve.crosshead_mm, atol=1e-9)
+
+
+def test_empty_cracks_file_is_no_cracks(good):
+    (good / "cracks.csv").write_text("")
+    r = rec.load_record(good)
+    assert r.cracks is None and any("cracks.csv" in w and "empty" in w for w in r.warnings)
+
+
+def test_yaml_errors_say_field_not_column(good):
+    _edit_yaml(good, lambda d: d["setup"].__setitem__("span_mm", -450.0))
+    with pytest.raises(rec.RecordError) as ei:
+        rec.load_record(good)
+    assert "field 'setup.span_mm'" in str(ei.value) and "column" not in str(ei.value)

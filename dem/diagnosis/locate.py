@@ -170,6 +170,7 @@ class Aligned:
     allowance: Allowance = field(default_factory=Allowance)
     normal_compliance_m_per_N: float = 0.0  # the lab's normal compliance in the baseline
     compliance_rel_sd: float = 0.0  # its test-to-test scatter, relative (TAU_COMPLIANCE at least)
+    deflection_load_N: np.ndarray | None = None  # the load samples of deflection_m (same length)
 
     @property
     def masks(self) -> dict[str, np.ndarray]:
@@ -187,20 +188,53 @@ def _smooth_crosshead(t, x):
     return np.maximum.accumulate(x), "crosshead smoothed by its running maximum (rate not constant)"
 
 
+def _forward_only(x: np.ndarray) -> np.ndarray:
+    """Mask of the samples where the crosshead is at (within noise of) its running maximum: an
+    unloading/reloading cycle or a return stroke (the crosshead behind where it has been) is left
+    out, so the envelope is what is compared.  Noise: 4 × the crosshead's white-noise σ (by
+    sample index), at least 0.1 % of its range."""
+    if len(x) < 12:
+        return np.ones(len(x), bool)
+    try:
+        sx = estimate_noise(np.arange(len(x), dtype=float), x)
+    except ValueError:
+        sx = 0.0
+    tol = max(4.0 * sx, 1e-3 * float(np.ptp(x)))
+    return x >= np.maximum.accumulate(x) - tol
+
+
 def align(rec) -> Aligned:
     """Prepare a :class:`dem.records.Record` for comparison (see the module docstring)."""
     cv = rec.curve
+    notes = []
     t = np.asarray(cv.time_s, float)
     P = np.asarray(cv.load_N, float)
     x_raw = np.asarray(cv.crosshead_mm, float) * 1e-3
+    d_raw = None if cv.deflection_mm is None else np.asarray(cv.deflection_mm, float) * 1e-3
+    if d_raw is not None and float(np.ptp(d_raw)) <= 1e-9:
+        notes.append("deflection_mm is constant (no signal): not used")
+        d_raw = None
+    fwd = _forward_only(x_raw)
+    if not fwd.all():
+        notes.append(f"{int((~fwd).sum())} samples where the crosshead is behind its maximum (unloading/reloading or "
+                     "a return stroke) left out: the envelope is compared")
+        t, P, x_raw = t[fwd], P[fwd], x_raw[fwd]
+        d_raw = None if d_raw is None else d_raw[fwd]
     xs, note = _smooth_crosshead(t, x_raw)
-    toe = seating_toe(xs, P)  # reported (toe present or not)
+    notes.insert(0, note)
+    try:
+        toe = seating_toe(xs, P)  # reported (toe present or not)
+        toe_zero = toe.zero_mm
+    except ValueError as e:
+        toe_zero = float(xs[0])
+        notes.append(f"no seating toe estimated ({e}): the first sample is the origin")
     x0 = _intercept(xs, P, float(np.max(P)))
     if not np.isfinite(x0):
-        x0 = toe.zero_mm
+        x0 = toe_zero
     x = xs - x0
     try:
-        sig = estimate_noise(t, P)
+        # uneven sampling is fine; repeated time stamps (a coarse logger) are not: by sample index then
+        sig = estimate_noise(t, P) if np.all(np.diff(t) > 0) else estimate_noise(np.arange(len(P), dtype=float), P)
     except ValueError:
         sig = 0.0
     pk = float(np.max(P))
@@ -220,8 +254,8 @@ def align(rec) -> Aligned:
     below = np.nonzero(Pk[jp:] < 0.5 * Pk[jp])[0]
     x_half = float(x[jp + below[0]]) if below.size else float(x[-1])
     defl = dgrid = dP = None
-    if cv.deflection_mm is not None:
-        d = np.asarray(cv.deflection_mm, float) * 1e-3
+    if d_raw is not None:
+        d = d_raw
         try:
             d0 = _intercept(d, P, float(np.max(P)))
             dd = d - (d0 if np.isfinite(d0) else seating_toe(d, P).zero_mm)
@@ -243,7 +277,8 @@ def align(rec) -> Aligned:
         ch = float(rec.cracks.height_mm[i]) * 1e-3 if rec.cracks.height_mm is not None else None
     return Aligned(rec, tk, Pk, x, float(x0 - xs[0]), float(sig), grid, gP, defl, dgrid, dP, pk,
                    float(x[int(np.argmax(Pk))]), sp.depth_mm * 1e-3, st.span_mm * 1e-3, st.load_span_mm * 1e-3,
-                   sp.width_mm * 1e-3, cx, ch, [note], x_half, px, pP)
+                   sp.width_mm * 1e-3, cx, ch, notes, x_half, px, pP,
+                   deflection_load_N=None if defl is None else P)
 
 
 #: load band (fractions of the peak) of the straight part used to align the origins and to
@@ -257,7 +292,7 @@ def _intercept(x, P, pk, band=BAND):
     sel = np.zeros(len(P), bool)
     sel[: ipk + 1] = True
     sel &= (P >= band[0] * pk) & (P <= band[1] * pk)
-    if sel.sum() < 4:
+    if sel.sum() < 4 or float(np.ptp(x[sel])) <= 0.0:
         return float("nan")
     k, c = np.polyfit(x[sel], P[sel], 1)
     return float(-c / k) if k > 0 else float("nan")
@@ -387,7 +422,7 @@ def compare(al: Aligned, sim: SimCurve) -> Comparison:
         "model_crack_x_mm": 1e3 * sim.crack_x_m,
     }
     if al.deflection_m is not None and sim.deflection_m is not None:
-        P_al = al.rec.curve.load_N
+        P_al = al.deflection_load_N if al.deflection_load_N is not None else al.rec.curve.load_N
         kd_rec, skd = _band_slope(al.deflection_m, P_al, al.peak_N)
         kd_mod, _ = _band_slope(sim.deflection_m, Ps, pk_m)
         if np.isfinite(kd_rec) and np.isfinite(kd_mod):

@@ -64,7 +64,7 @@ class SimInput:
 
     @classmethod
     def from_record(cls, rec, material: dict[str, Any] | None = None, effects: dict | None = None,
-                    seed: int = 0) -> "SimInput":
+                    seed: int = 0, strength_required: bool = True) -> "SimInput":
         """Geometry and rate from a :class:`dem.records.Record`; material from ``material`` or,
         when None, :func:`material_from_record`."""
         sp, st = rec.specimen, rec.setup
@@ -72,18 +72,24 @@ class SimInput:
         return cls(
             length_m=sp.length_mm * 1e-3, width_m=sp.width_mm * 1e-3, depth_m=sp.depth_mm * 1e-3,
             span_m=st.span_mm * 1e-3, load_span_m=st.load_span_mm * 1e-3, rate_m_per_s=st.rate_mm_per_s * 1e-3,
-            material=dict(material) if material is not None else material_from_record(rec),
+            material=dict(material) if material is not None else material_from_record(rec, strength_required),
             effects=dict(effects or {}), seed=seed,
             nose_diameter_m=None if st.nose_diameter_mm is None else st.nose_diameter_mm * 1e-3,
             max_crosshead_m=xmax,
         )
 
 
-def material_from_record(rec) -> dict[str, Any]:
+#: the starting tensile strength of a calibration on references when no record states a strength:
+#: fib MC2010 eq. 5.1-3 at fck = 30 MPa (fctm = 0.3·fck^(2/3) = 2.90 MPa), a normal concrete
+FT_START_MPA = 2.90
+
+
+def material_from_record(rec, strength_required: bool = True) -> dict[str, Any]:
     """Surrogate material targets from a record's material block.
 
     E from E_GPa; direct tensile strength ft from ft_MPa, else from ft_split_MPa by fib MC2010
-    eq. 5.1-8 (fct = αsp·fct,sp, αsp = 1), else from fc by MC2010 eq. 5.1-3; GF by MC2010
+    eq. 5.1-8 (fct = αsp·fct,sp, αsp = 1), else from fc by MC2010 eq. 5.1-3, else (only when
+    ``strength_required`` is False: the strength is calibrated on references) FT_START_MPA; GF by MC2010
     eq. 5.1-9 (GF = 73·fcm^0.18) when fc is known, else 130 N/m; density from density_kg_m3, else
     from mass/volume, else 2400 kg/m³.
     """
@@ -97,8 +103,13 @@ def material_from_record(rec) -> dict[str, Any]:
         ft, ft_src = mx.fct_from_splitting_MPa(m.ft_split_MPa), "ft_split_MPa via fib MC2010 eq. 5.1-8"
     elif m.fc_MPa is not None:
         ft, ft_src = mx.fctm_MPa(m.fc_MPa), "fc_MPa via fib MC2010 eq. 5.1-3"
+    elif not strength_required:
+        ft, ft_src = FT_START_MPA, (f"none stated: the calibration on the references starts from {FT_START_MPA} MPa "
+                                    f"(fib MC2010 eq. 5.1-3 at fck 30 MPa)")
     else:
-        raise ValueError(f"{rec.path}: material needs ft_MPa, ft_split_MPa or fc_MPa for the baseline strength")
+        raise ValueError(f"{rec.path / 'record.yaml' if rec.path else 'record.yaml'}: field material: needs ft_MPa, "
+                         f"ft_split_MPa or fc_MPa for the baseline strength (or give --reference companions, on "
+                         f"which the strength is calibrated)")
     GF = mx.fracture_energy_N_per_m(m.fc_MPa) if m.fc_MPa is not None else 130.0
     if m.density_kg_m3 is not None:
         rho = m.density_kg_m3

@@ -9,6 +9,9 @@ lab compliance, seating toe, pre-contact gap, white + AR(1) load noise, a load-c
 uneven sampling with a rate switch), plus null records with no effect.  Machine compliance is in
 every record (the lab's normal one, calibrated on the references); the concealed "compliance"
 effect is an EXTRA 1-3x of it (a soft seating pad).  Every record has its own packing seed.
+Geometries: the seed's 105 mm beam and ASTM C78's 150 mm one for the effects; self weight on
+long beams only, half "slender" (span 1.8 m, depth 80 mm: the weight takes 13-15 % off the
+peak, at the edge of detection) and half "long" (span 2.4 m: 23-28 %); null records on all four.
 The label is hidden (records written with records.write_record, ids random); diagnose() runs on
 each; printed: the confusion table (true x named) on all records and on the records whose effect
 is larger than three normal tolerances (dem.diagnosis.synth.effect_size: the same specimen
@@ -113,8 +116,10 @@ def main(argv=None) -> int:
             order = rng.permutation(len(jobs))
             for j in order:
                 eff, k = jobs[j]
-                geo = "slender" if eff == "self_weight" else str(rng.choice(["seed", "astm150", "slender"] if eff is None
-                                                                            else ["seed", "astm150"]))
+                # self weight only matters on long beams: half "slender" (13-15 % of the peak, at the
+                # edge of detection), half "long" (23-28 %); null records on every geometry
+                geo = str(rng.choice(["slender", "long"] if eff == "self_weight" else
+                                     ["seed", "astm150", "slender", "long"] if eff is None else ["seed", "astm150"]))
                 rseed = int(rng.integers(1, 10**6))
                 folder = tmp / f"rec_{rseed:06d}"
                 truth = generate(folder, batch, eff, geo, seed=rseed, rid=f"rec_{rseed:06d}")

@@ -215,9 +215,9 @@ def test_small_budget_does_not_crash_a_refit_whose_quick_fit_spent_it(tmp_path):
 
 def test_decide_known_load_first_then_the_better_fit(monkeypatch):
     """A known load (self_weight with the record's density, k = 0) that leaves every regime within
-    tolerance and moves each flag by at least one tolerance is the answer even when a fitted rival
-    scores better (what it gains beyond that is model error); one that leaves a flag, or moves it
-    by less than a tolerance (a load too small to matter), is not."""
+    tolerance and moves each flag by at least KNOWN_LOAD_MOVE is the answer even when a fitted
+    rival scores better (what it gains beyond that is model error); one that leaves a flag, or
+    moves it by less (a load too small to matter), is not."""
     import dem.diagnosis.fit as F
     mm = _mismatches
     monkeypatch.setattr(F, "locate", lambda al, after: after)
@@ -228,10 +228,16 @@ def test_decide_known_load_first_then_the_better_fit(monkeypatch):
     sw = _cand("self_weight", 0, 263.0, mm(peak=1.1, post_peak=0.7))
     eff, chosen, why = F.decide(before, base, [soft, sw], None)
     assert eff == "self_weight" and chosen is sw and "known" in why
-    # a known load that leaves the post-peak flagged: the better fit
+    # a known load that leaves only a marginal flag (post-peak 2.1 < FLAG + 1): still the answer
     sw2 = _cand("self_weight", 0, 263.0, mm(peak=1.1, post_peak=2.1))
     soft.explains = False
-    assert F.decide(before, base, [soft, sw2], None)[0] == "softening"
+    eff, _, why = F.decide(before, base, [soft, sw2], None)
+    assert eff == "self_weight" and "only marginal flags" in why
+    # one that leaves a clear flag (a peak 10 tolerances off brought to 3.5): the better fit
+    before2 = mm(peak=10.0, post_peak=2.4)
+    sw4 = _cand("self_weight", 0, 263.0, mm(peak=3.5, post_peak=0.7))
+    soft.explains = False
+    assert F.decide(before2, _cand("baseline", 0, 0.0, before2), [soft, sw4], None)[0] == "softening"
     # a known load too small to matter (each flag moved by < 1 tolerance) is not the answer
     before = mm(post_peak=2.06)
     soft = _cand("softening", 2, 195.0, mm(post_peak=0.1))
@@ -276,7 +282,7 @@ def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
     rec = load_record(tmp_path / "sw")
     rho = rec.material.density_kg_m3
     # nothing fitted: the density is the record's own
-    assert d.parameters == {"density_kg_m3": {"value": rho, "uncertainty": 0.0}}
+    assert d.parameters == {"density_kg_m3": {"value": rho, "uncertainty": 0.0, "at_bound": False}}
     L, Lt, a = 1.8, 1.9, (1.8 - 0.6) / 2
     w = rho * G_ACCEL * 0.100 * 0.080
     x = d._base_curve.crack_x_m
@@ -402,3 +408,127 @@ def test_without_references_a_lab_compliance_does_not_hide_another_effect(tmp_pa
     assert not any("given by the user" in n or "machine taken as rigid" in n for n in d.notes)
     generate(tmp_path / "c", b, "compliance", "seed", seed=5, params={"factor": 2.0})
     assert diagnose(tmp_path / "c", HingeSimulator()).effect == "compliance"
+
+
+def test_cli_reference_list_form_and_a_missing_record(batch_dir, tmp_path, capsys):
+    """`--reference A B` (the issue's form) and `--reference A --reference B` give the same list; a
+    list that swallowed RECORD_DIR is a clear error (exit 2), not a traceback."""
+    from dem.cli_diagnose import build_parser, main
+    d, b, refs = batch_dir
+    p = build_parser()
+    a1 = p.parse_args(["rec", "--reference", str(refs[0]), str(refs[1])])
+    a2 = p.parse_args(["rec", "--reference", str(refs[0]), "--reference", str(refs[1])])
+    assert a1.reference == a2.reference == [str(refs[0]), str(refs[1])] and a1.record == "rec"
+    rc = main(["--reference", str(refs[0]), str(refs[1])])
+    err = capsys.readouterr().err
+    assert rc == 2 and "RECORD_DIR is missing" in err and "put RECORD_DIR first" in err
+
+
+def test_decide_a_clear_flag_halved_but_still_far_off_is_not_explained(monkeypatch):
+    """A regime 14 tolerances off brought to 7 is not explained (EXPLAINED_MAX); brought to 3.9 it
+    is (with the other flag resolved)."""
+    import dem.diagnosis.fit as F
+    mm = _mismatches
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(peak=14.0, post_peak=3.0)
+    base = _cand("baseline", 0, 0.0, before)
+    half = _cand("flaw", 2, 600.0, mm(peak=7.0, post_peak=1.0))
+    F.decide(before, base, [half], None)
+    assert not half.explains
+    near = _cand("flaw", 2, 600.0, mm(peak=F.EXPLAINED_MAX - 0.1, post_peak=1.0))
+    F.decide(before, base, [near], None)
+    assert near.explains
+
+
+def test_decide_a_fit_that_changes_the_model_by_less_than_a_tolerance_is_normal_variation(monkeypatch):
+    """A marginal net-stiffness flag (2.22 tolerances: model 11.1 % stiffer, tolerance 5 %) that a
+    fitted effect resolves by moving the model 0.95 tolerance (to 6.35 %) is within a normal
+    specimen's variation: none (own_change < MIN_OWN_CHANGE); a fit that moves it by 2 tolerances
+    is named."""
+    import dem.diagnosis.fit as F
+    from dem.diagnosis.locate import FLAG, Mismatch
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+
+    def net(v):
+        return [Mismatch("initial_stiffness_net", abs(v) / 5.0, v, "%", flagged=abs(v) / 5.0 >= FLAG),
+                Mismatch("peak", 0.3, 1.5, "%")]
+    before = net(11.1)
+    base = _cand("baseline", 0, 0.0, before)
+    small = _cand("surface_damage", 2, 27.7, net(6.35))
+    eff, chosen, why = F.decide(before, base, [small], None)
+    assert small.change["initial_stiffness_net"] == pytest.approx(0.95)
+    assert eff == "none" and chosen is None and "normal variation" in why and not small.explains
+    big = _cand("surface_damage", 2, 27.7, net(1.1))
+    assert F.decide(before, base, [big], None)[0] == "surface_damage" and big.change["initial_stiffness_net"] == pytest.approx(2.0)
+
+
+def test_decide_known_load_when_the_better_rival_leaves_the_same_flags(monkeypatch):
+    """No candidate removes every flag (the stiffness is off by the specimen's own modulus): the
+    flaw removes 86 % of the mismatch and scores better, but what the known self weight leaves
+    (the stiffness) the flaw leaves too — the self weight is the answer.  When the known load
+    leaves a flag the rival resolves, the rival is."""
+    import dem.diagnosis.fit as F
+    mm = _mismatches
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(initial_stiffness=3.3, peak=6.46)
+    base = _cand("baseline", 0, 0.0, before)
+    flaw = _cand("flaw", 2, 299.5, mm(initial_stiffness=3.2, peak=1.0))
+    sw = _cand("self_weight", 0, 233.5, mm(initial_stiffness=3.3, peak=1.1))
+    eff, chosen, why = F.decide(before, base, [flaw, sw], None)
+    assert eff == "self_weight" and chosen is sw and "flaw leaves too" in why
+    sw_left = _cand("self_weight", 0, 233.5, mm(initial_stiffness=3.3, peak=2.5))
+    flaw.note = ""
+    assert F.decide(before, base, [flaw, sw_left], None)[0] == "flaw"
+
+
+def test_align_envelope_constant_deflection_and_a_short_curve(tmp_path):
+    """align(): an unloading/reloading cycle before the peak is left out (the envelope is
+    compared: the aligned rising branch matches the record without the cycle); a constant
+    deflection channel (an unconnected yoke) is not used; a 12-sample curve aligns without a
+    seating-toe estimate instead of raising."""
+    from dem.records import write_record
+    generate(tmp_path / "n", make_batch(3), None, "seed", seed=4)
+    r = load_record(tmp_path / "n")
+    al0 = align(r)
+    cv = r.curve.columns()
+    t, P, x = cv["time_s"], cv["load_N"], cv["crosshead_mm"]
+    i = int(np.searchsorted(P[: int(np.argmax(P))], 0.6 * P.max()))
+    # unload to 20 % and reload along a stiffer line, 40 samples, inserted at sample i
+    k = np.linspace(0, 1, 20)
+    xu = x[i] - (x[i] - x[i - 30]) * np.concatenate([k, k[::-1]])
+    Pu = P[i] * (1 - 0.8 * np.concatenate([k, k[::-1]]))
+    tt = np.concatenate([t[: i + 1], t[i] + np.linspace(0.01, 0.9, 40) * (t[i + 1] - t[i]), t[i + 1:]])
+    cyc = dict(cv, time_s=tt, load_N=np.concatenate([P[: i + 1], Pu, P[i + 1:]]),
+               crosshead_mm=np.concatenate([x[: i + 1], xu, x[i + 1:]]),
+               deflection_mm=np.zeros(len(tt)))
+    write_record(tmp_path / "c", id="c", specimen=r.specimen, setup=r.setup, material=r.material, curve=cyc)
+    al = align(load_record(tmp_path / "c"))
+    assert any("behind its maximum" in n for n in al.notes)
+    np.testing.assert_allclose(al.grid_load_N, np.interp(al.grid_m, al0.grid_m, al0.grid_load_N), atol=0.05 * al0.peak_N)
+    assert al.peak_N == pytest.approx(al0.peak_N) and al.x_peak_m == pytest.approx(al0.x_peak_m, rel=0.02)
+    assert al.deflection_m is None and any("constant" in n for n in al.notes)
+    j = np.linspace(0, len(t) - 1, 12).round().astype(int)
+    short = {kk: v[j] for kk, v in cv.items()}
+    write_record(tmp_path / "s", id="s", specimen=r.specimen, setup=r.setup, material=r.material, curve=short)
+    als = align(load_record(tmp_path / "s"))
+    assert als.peak_N > 0 and len(als.grid_m) > 0
+
+
+def test_decide_prefers_an_explaining_effect_the_record_predicts(monkeypatch):
+    """A record loaded far above the quasi-static rate: the rate effect it predicts explains the
+    higher peak, and a fitted roller friction explains it too with a better BIC — the predicted
+    one is the answer; when the rate effect does not explain the flags, roller friction is."""
+    import dem.diagnosis.fit as F
+    mm = _mismatches
+    monkeypatch.setattr(F, "locate", lambda al, after: after)
+    before = mm(peak=3.14, pre_peak=1.3)
+    base = _cand("baseline", 0, 0.0, before)
+    roller = _cand("roller_friction", 1, 335.7, mm(peak=0.87, pre_peak=0.2))
+    rate = _cand("rate_effect", 1, 325.4, mm(peak=1.13, pre_peak=0.3))
+    rate.params = {"strain_rate_per_s": 1e-3}  # MC2010 DIF 1.13 on ft: beyond 2 × 5.7 %
+    rate.predicted = True
+    eff, chosen, why = F.decide(before, base, [roller, rate], None)
+    assert eff == "rate_effect" and chosen is rate and "predicts" in why
+    rate2 = _cand("rate_effect", 1, 325.4, mm(peak=2.5, pre_peak=0.3))
+    rate2.params, rate2.predicted = dict(rate.params), True
+    assert F.decide(before, base, [roller, rate2], None)[0] == "roller_friction"

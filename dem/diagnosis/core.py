@@ -129,7 +129,7 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     if key in _CAL_CACHE:
         return _CAL_CACHE[key]
     als = [align(r) for r in refs]
-    inps = [SimInput.from_record(r) for r in refs]
+    inps = [SimInput.from_record(r, strength_required=False) for r in refs]
     Ef, fcalls = _E_factor(refs, als, inps, simulator)
     if Ef != 1.0:
         inps = [i.with_material(E_Pa=i.material["E_Pa"] * Ef) for i in inps]
@@ -178,7 +178,7 @@ def _same_geometry(rec: Record, refs: Sequence[Record], rel: float = 0.10) -> bo
 
 def baseline_input(rec: Record, cal: Calibration | None, compliance_m_per_N: float | None = None) -> tuple[SimInput, float, list[str]]:
     """The baseline simulation input and normal compliance for ``rec``; notes say where each came from."""
-    mat = material_from_record(rec)
+    mat = material_from_record(rec, strength_required=cal is None)
     notes = [f"E = {mat['E_Pa'] / 1e9:g} GPa from the record", f"ft from {mat['ft_source']}"]
     C0 = 0.0
     if cal is not None:
@@ -268,7 +268,8 @@ def _fit_summary(c: CandidateFit) -> dict:
 def _params_out(c: CandidateFit | None) -> dict:
     if c is None:
         return {}
-    return {k: {"value": v, "uncertainty": c.uncertainty.get(k, 0.0 if k not in c.uncertainty else None)}
+    return {k: {"value": v, "uncertainty": c.uncertainty.get(k, 0.0 if k not in c.uncertainty else None),
+                "at_bound": k in c.at_bound}
             for k, v in c.params.items()}
 
 
@@ -345,6 +346,9 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     if cal is not None and len(cal.per_reference_compliance) > 1 and cal.compliance_m_per_N > 0:
         al.compliance_rel_sd = float(np.std(cal.per_reference_compliance, ddof=1) / cal.compliance_m_per_N)
     notes += al.notes
+    notes += [f"record warning: {w}" for r in [rec, *refs] for w in r.warnings]
+    if rec.curve.cmod_mm is not None:
+        notes.append("cmod_mm is read but not compared (the baseline's crack opening is not calibrated)")
     notes.append(f"model-error allowance ({al.allowance.source}): " + ", ".join(
         f"{k} {100 * getattr(al.allowance, k):.1f} %" for k in Allowance.KEYS))
     notes.append(f"seating toe {al.toe_m * 1e3:.4f} mm removed; load noise {al.noise_N:.1f} N")
@@ -370,12 +374,29 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
         fits.append(f)
     n_eff = score_all(baseline, fits, al) if fits else float("nan")
     effect, chosen, reason = decide(before, baseline, fits, al)
+    if chosen is not None:
+        left = [m for m in chosen.mismatch_after if m.flagged]
+        if left and "left:" not in reason:
+            reason += "; still flagged after it: " + ", ".join(f"{m.regime} {m.severity:.1f}" for m in left)
+        if chosen.at_bound:
+            reason += (f"; {', '.join(chosen.at_bound)} at the bound of its range: the record asks for more than "
+                       f"this effect can be within its bounds, so it may be only part of the answer")
     ru = runner_up(chosen, fits)
-    if ru is not None and ru["ambiguous"]:
+    if ru is not None and ru["ambiguous"] and ru["bic_gap"] < 0:
+        reason += (f"; {ru['name']} scores better by a BIC gap of {-ru['bic_gap']:.1f} with fitted parameters "
+                   f"(evidence ratio {1 / max(ru['evidence_ratio'], 1e-300):.3g} for it), but see above why it is not the answer")
+    elif ru is not None and ru["ambiguous"]:
         reason += (f"; NOT told apart from {', '.join(ru['not_told_apart'])} on these data (runner-up "
                    f"{ru['name']}: BIC gap {ru['bic_gap']:.1f}, evidence ratio {ru['evidence_ratio']:.1f})")
     if skipped:
         notes.append(f"not supported by simulator {simulator.name}: {', '.join(skipped)}")
+    nflag = sum(m.flagged for m in before)
+    if not refs and nflag >= 3:
+        notes.append(f"no references and {nflag} regimes flagged: the baseline's material is the record's stated "
+                     f"values through fib MC2010 (ft from the splitting or compressive strength, GF from fc); a "
+                     f"mismatch in this many regimes may be that material, not a missing effect (another "
+                     f"simulator's stated values relate to its beams differently) — give companion records with "
+                     f"--reference to calibrate it")
     best = chosen if chosen is not None else baseline
     cal_d = cal.to_dict() if cal else None
     d = Diagnosis(

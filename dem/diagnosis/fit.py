@@ -21,15 +21,21 @@ when it improves the BIC by more than DELTA_BIC_MIN, moves a regime one toleranc
 record and flags none (:func:`_predicted_when_unflagged`); else ``none``.  Otherwise the best-scoring candidate that improves the BIC by more than DELTA_BIC_MIN = 10
 ("very strong" evidence on Kass & Raftery's 1995 scale, JASA 90:773) and explains the located
 mismatch (every clearly flagged regime, severity >= FLAG + 1, falls below max(FLAG, half of what
-it was); marginal ones do not get worse; at least one flagged regime falls below FLAG — a
+it was, at most EXPLAINED_MAX = 4); marginal ones do not get worse; at least one flagged regime falls below FLAG — a
 candidate that leaves every flag where it was explains nothing; no other regime becomes flagged
 beyond FLAG + 1); among the accepted ones a candidate with no free parameter (k = 0: self_weight
 with the record's density) within AMBIGUOUS_BIC_GAP of the best is preferred (a prediction that
 could have failed and did not).  A KNOWN load (KNOWN_LOADS: self_weight with the record's
 density) is corrected for first: when it leaves every regime within tolerance and moves each
-flagged regime by at least one tolerance it is the answer, whatever a fitted rival gains beyond
-that (model error).  A candidate counts only when its fitted size is beyond the normal variation
-of a specimen (:meth:`Effect.significant`: GF off by more than twice its 30 % scatter, a rate
+flagged regime by at least KNOWN_LOAD_MOVE = 0.5 tolerance it is the answer, whatever a fitted
+rival gains beyond that (model error); when no candidate removes every flag, it is the answer if
+what it leaves flagged the best partly explaining rival leaves too (:func:`_known_load_instead`).
+Likewise an explaining effect the record predicts (``predicted``: a stated loading rate beyond
+the quasi-static range, a stated density on a long beam) is preferred to a fitted rival that
+explains too: the record says it is there.
+A candidate counts only when its fitted size is beyond the normal variation
+of a specimen (it changes the model by at least MIN_OWN_CHANGE = 1 tolerance in some regime,
+:func:`own_change`; and :meth:`Effect.significant`: GF off by more than twice its 30 % scatter, a rate
 strength gain above twice ASTM C78's 5.7 %, an extra compliance above twice the test-to-test
 scatter of the normal one); when an effect within the normal variation reproduces the flagged
 mismatch at least as well as any significant one, the answer is ``none`` (the baseline's own
@@ -62,6 +68,13 @@ __all__ = ["Evaluator", "CandidateFit", "refit", "score_all", "decide", "runner_
            "AMBIGUOUS_BIC_GAP"]
 
 DELTA_BIC_MIN = 10.0
+#: a known load must move each flagged regime it explains by at least this many tolerances
+KNOWN_LOAD_MOVE = 0.5
+#: a clearly flagged regime is explained when brought below max(FLAG, min(half, EXPLAINED_MAX))
+EXPLAINED_MAX = 4.0
+#: a fitted effect that changes the model by less than this many tolerances in every regime
+#: (:func:`own_change`) is within a normal specimen's variation: not an explanation
+MIN_OWN_CHANGE = 1.0
 #: effects that are known loads when their parameters are the record's own observations (k = 0):
 #: the baseline is corrected for them before any fitted effect is tried (see :func:`decide`)
 KNOWN_LOADS = ("self_weight",)
@@ -134,15 +147,22 @@ class CandidateFit:
     prior_chi2: float = 0.0
     #: the record itself fixes the effect's size (Effect.predicted): tested even with no flag
     predicted: bool = False
+    #: the candidate's own change from the baseline per regime, in the regime's tolerances
+    #: (:func:`own_change`)
+    change: dict = field(default_factory=dict)
+    #: fitted parameters that ended on their physical bounds
+    at_bound: list = field(default_factory=list)
 
     def summary(self) -> dict:
         return {"name": self.name, "enters": self.enters,
-                "parameters": {k: {"value": v, "uncertainty": self.uncertainty.get(k)} for k, v in self.params.items()},
+                "parameters": {k: {"value": v, "uncertainty": self.uncertainty.get(k), "at_bound": k in self.at_bound}
+                               for k, v in self.params.items()},
                 "k": self.k, "simulator_calls": self.calls, "rss_N2": self.rss, "bic": self.bic,
                 "delta_bic": self.delta_bic, "explains_mismatch": self.explains,
                 "rmse_N": self.comparison.metrics["rmse_N"],
                 "peak_error_percent": self.comparison.metrics["peak_error_percent"],
-                "severity_after": {m.regime: m.severity for m in self.mismatch_after}, "prior_penalty": self.prior_chi2,
+                "severity_after": {m.regime: m.severity for m in self.mismatch_after},
+                "change_in_tolerances": self.change, "prior_penalty": self.prior_chi2,
                 "note": self.note}
 
 
@@ -215,9 +235,15 @@ def refit(effect: fx.Effect, ev: Evaluator, budget: int = 40, n_eff_guess: float
     cmp = ev.comparison(effect, params)
     unc = _laplace(effect, plist, u, ev, full, n_eff_guess, calls0, budget + 2 * len(plist) ** 2 + 2)
     k = len(plist) + effect.n_observed_params(inp, rec)
+    # a fitted parameter on its physical bound (within 1 % of the range): the fit wanted more
+    # than the effect can physically be — the effect is at most part of the answer
+    at_bound = [par.name for par, uu in zip(plist, u) if uu <= 0.01 or uu >= 0.99]
+    if at_bound:
+        note = (note + "; " if note else "") + "on its bound: " + ", ".join(at_bound)
     return CandidateFit(effect.name, effect.enters, {kk: float(v) for kk, v in params.items()}, unc, k,
                         ev.calls - calls0, _rss(cmp), len(cmp.residual), cmp.crack_chi2, cmp,
-                        ev.measured(effect, params), note=note, prior_chi2=float(effect.prior_penalty(params)))
+                        ev.measured(effect, params), note=note, prior_chi2=float(effect.prior_penalty(params)),
+                        at_bound=at_bound)
 
 
 def _simplex(u0):
@@ -356,16 +382,56 @@ def score_all(baseline: CandidateFit, cands: list[CandidateFit], aligned: Aligne
     return float(n_eff)
 
 
+def own_change(before: list[Mismatch], after: list[Mismatch], c: CandidateFit, baseline: CandidateFit,
+               aligned: Aligned) -> dict:
+    """How much a candidate changes the model itself, per regime, in that regime's tolerance
+    (the tolerance of :func:`dem.diagnosis.locate.locate`, value/severity): |signed error after −
+    before| / tolerance for the stiffness, peak and peak-displacement regimes; for the curve
+    regimes the rms of the change of the residual (= the model's own change) over the tolerance.
+    A fitted effect that changes no regime by MIN_OWN_CHANGE tolerance is one a normal
+    specimen's variation already covers (:func:`decide`)."""
+    out = {}
+    b = {m.regime: m for m in before}
+    for m in after:
+        m0 = b.get(m.regime)
+        if m0 is None:
+            continue
+        if m0.value is None or m.value is None:
+            continue
+        tol = abs(m0.value) / m0.severity if m0.severity > 1e-12 else (abs(m.value) / m.severity if m.severity > 1e-12 else 0.0)
+        if tol <= 0.0:
+            continue
+        if m.regime in ("pre_peak", "post_peak"):
+            if not (hasattr(baseline.comparison, "residual") and hasattr(c.comparison, "residual")):
+                continue
+            if m.regime == "pre_peak":
+                msk = aligned.masks["pre_peak"]
+                r0 = baseline.comparison.residual[: baseline.comparison.n_crosshead][msk]
+                r1 = c.comparison.residual[: c.comparison.n_crosshead][msk]
+            else:
+                r0, r1 = baseline.comparison.post_residual, c.comparison.post_residual
+            if len(r0) != len(r1) or len(r0) == 0:
+                continue
+            out[m.regime] = float(np.sqrt(np.mean((r1 - r0) ** 2))) / tol
+        elif m.regime in ("initial_stiffness", "initial_stiffness_net", "peak", "peak_displacement"):
+            out[m.regime] = abs(m.value - m0.value) / tol
+    return out
+
+
 def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[CandidateFit], aligned: Aligned) -> tuple[str, CandidateFit | None, str]:
     """The decision rule of the module docstring.  Returns (effect name, chosen fit, reason)."""
     flagged = [m for m in before if m.flagged]
     for c in cands:
         c.mismatch_after = locate(aligned, c.comparison)
+        c.change = own_change(before, c.mismatch_after, c, baseline, aligned)
         after = {m.regime: m.severity for m in c.mismatch_after}
         if flagged:
-            # a clearly flagged regime (>= FLAG + 1) must be brought below max(FLAG, half of it);
-            # a marginal one (FLAG..FLAG+1) only must not get worse (by more than 0.5)
-            fixed_all = all(after.get(m.regime, 0.0) <= max(FLAG, 0.5 * m.severity) if m.severity >= FLAG + 1.0
+            # a clearly flagged regime (>= FLAG + 1) must be brought below max(FLAG, half of it),
+            # and below EXPLAINED_MAX whatever it was (halving a regime 14 tolerances off leaves
+            # it 7 off: not explained); a marginal one (FLAG..FLAG+1) only must not get worse (by
+            # more than 0.5)
+            fixed_all = all(after.get(m.regime, 0.0) <= max(FLAG, min(0.5 * m.severity, EXPLAINED_MAX))
+                            if m.severity >= FLAG + 1.0
                             else after.get(m.regime, 0.0) <= m.severity + 0.5 for m in flagged)
             # and it must resolve at least one of them (below FLAG): leaving every marginal flag
             # where it was explains nothing
@@ -373,6 +439,11 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
             new_flags = [m for m in c.mismatch_after if m.flagged and m.regime not in {f.regime for f in flagged}
                          and m.severity > FLAG + 1.0]
             c.explains = bool(fixed_all and not new_flags)
+            if c.explains and c.k > 0 and c.change and max(c.change.values()) < MIN_OWN_CHANGE:
+                c.explains = False
+                c.note = (c.note + "; " if c.note else "") + (
+                    f"not significant: it changes the model by {max(c.change.values()):.2f} tolerance at most "
+                    f"(< {MIN_OWN_CHANGE:g}) — within a normal specimen's variation")
             if c.explains:
                 sig, why = fx.get(c.name).significant(c.params, aligned)
                 if not sig:
@@ -403,16 +474,40 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
         # parameter), when the baseline is then within tolerance in every regime there is nothing
         # left for a fitted effect to explain — what a fitted rival gains beyond that is model
         # error, not missing physics
-        # (and it must be what removes the flags: each flagged regime moves by at least one
-        # tolerance — a known load too small to matter cannot be what explains a mismatch)
+        # (and it must be what removes the flags: each flagged regime moves by at least
+        # KNOWN_LOAD_MOVE tolerance — a known load too small to matter cannot be what explains a
+        # mismatch; its size is checked by Effect.significant too)
         sev0 = {m.regime: m.severity for m in flagged}
-        known = [c for c in ok if c.k == 0 and c.name in KNOWN_LOADS and not any(m.flagged for m in c.mismatch_after)
-                 and all(sev0[m.regime] - m.severity >= 1.0 for m in c.mismatch_after if m.regime in sev0)]
+        # (what it leaves may be marginal, FLAG..FLAG+1: one regime of a normal specimen at two
+        # tolerances is expected about a third of the time — see the marginal-flags rule below)
+        known = [c for c in ok if c.k == 0 and c.name in KNOWN_LOADS
+                 and all(m.severity < FLAG + 1.0 for m in c.mismatch_after if m.flagged)
+                 and all(sev0[m.regime] - m.severity >= KNOWN_LOAD_MOVE for m in c.mismatch_after
+                         if m.regime in sev0 and not m.flagged)]
         if known:
             best = max(known, key=lambda c: c.delta_bic)
-            best.note = (best.note + "; " if best.note else "") + "known load: nothing flagged once it is in"
+            left = [m for m in best.mismatch_after if m.flagged]
+            best.note = (best.note + "; " if best.note else "") + ("known load: nothing flagged once it is in" if not left
+                                                                   else "known load: only marginal flags left")
             return best.name, best, (f"the known {best.name} (no free parameter, ΔBIC = {best.delta_bic:.1f} > "
-                                     f"{DELTA_BIC_MIN:g}) leaves every regime within tolerance")
+                                     f"{DELTA_BIC_MIN:g}) leaves every regime within tolerance" if not left else
+                                     f"the known {best.name} (no free parameter, ΔBIC = {best.delta_bic:.1f} > "
+                                     f"{DELTA_BIC_MIN:g}) leaves only marginal flags ("
+                                     + ", ".join(f"{m.regime} {m.severity:.2f}" for m in left)
+                                     + f" < {FLAG + 1:g} tolerances), as a normal specimen may show")
+        # an effect the record itself predicts (Effect.predicted: a stated loading rate whose MC2010
+        # strength gain is beyond the normal scatter, a stated density on a long beam) and that
+        # explains the flagged mismatch is preferred to a fitted hypothesis the record does not
+        # state: it is physically there, whatever a rival gains on top in model error
+        pred = [c for c in ok if c.predicted]
+        if pred and not best.predicted:
+            pb = max(pred, key=lambda c: c.delta_bic)
+            pb.note = (pb.note + "; " if pb.note else "") + "predicted by the record"
+            if not (normal and max(c.delta_bic for c in normal) >= pb.delta_bic):
+                return pb.name, pb, (f"the record predicts {pb.name} (its size follows from what the record states) "
+                                     f"and it explains the flagged regimes (ΔBIC = {pb.delta_bic:.1f} > "
+                                     f"{DELTA_BIC_MIN:g}); {best.name} fits better by {best.delta_bic - pb.delta_bic:.1f} "
+                                     f"in BIC but is a hypothesis the record does not state")
         if normal and max(c.delta_bic for c in normal) >= best.delta_bic:
             return _normal_variation(normal)
         return best.name, best, f"ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g} and it explains the flagged regimes"
@@ -420,6 +515,9 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
         return _normal_variation(normal)
     part = _partly_explaining(before, cands, aligned)
     if part is not None:
+        kl = _known_load_instead(part, flagged, cands, aligned)
+        if kl is not None:
+            return kl
         c, frac, left = part
         c.note = (c.note + "; " if c.note else "") + f"explains {frac:.0%} of the mismatch"
         return c.name, c, (f"no candidate removes every flag, but {c.name} removes {frac:.0%} of the mismatch beyond "
@@ -463,6 +561,7 @@ def _predicted_when_unflagged(before: list[Mismatch], baseline: CandidateFit, ca
         if not c.predicted:
             continue
         c.mismatch_after = locate(aligned, c.comparison)
+        c.change = own_change(before, c.mismatch_after, c, baseline, aligned)
         after = {m.regime: m.severity for m in c.mismatch_after}
         sig, why = fx.get(c.name).significant(c.params, aligned)
         moved = any(sev0[r] - v >= 1.0 for r, v in after.items() if r in sev0)
@@ -510,6 +609,40 @@ def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit], aligne
         if frac >= PARTLY_EXPLAINED and (best is None or c.delta_bic > best[0].delta_bic):
             best = (c, frac, [m.regime for m in c.mismatch_after if m.flagged])
     return best
+
+
+def _known_load_instead(part, flagged: list[Mismatch], cands: list[CandidateFit], aligned: Aligned | None):
+    """When the best partly explaining candidate leaves flagged regimes, a known load (k = 0, in
+    KNOWN_LOADS, ΔBIC > DELTA_BIC_MIN, significant) that moves every other flagged regime below
+    FLAG and leaves flagged only regimes the rival leaves flagged too is the answer: the rival
+    explains nothing the known load does not (a stiffness off by a specimen's own modulus is left
+    by both); what it gains is in the regimes the known load already brings within tolerance,
+    with free parameters.  None otherwise."""
+    best, frac, left = part
+    if best.k == 0 and best.name in KNOWN_LOADS:
+        return None
+    left_r = {m.regime for m in best.mismatch_after if m.flagged}
+    sev0 = {m.regime: m.severity for m in flagged}
+    e0 = _excess([m for m in flagged])
+    for c in sorted(cands, key=lambda c: -c.delta_bic):
+        if not (c.k == 0 and c.name in KNOWN_LOADS and c.delta_bic > DELTA_BIC_MIN and c.mismatch_after):
+            continue
+        if "not significant" in c.note or not fx.get(c.name).significant(c.params, aligned)[0]:
+            continue
+        still = {m.regime for m in c.mismatch_after if m.flagged}
+        if not still <= left_r:
+            continue
+        moved = [r for r in sev0 if r not in still]
+        after = {m.regime: m.severity for m in c.mismatch_after}
+        if not moved or any(sev0[r] - after.get(r, 0.0) < KNOWN_LOAD_MOVE for r in moved):
+            continue
+        f = 1.0 - _excess(c.mismatch_after) / e0 if e0 > 0 else 0.0
+        c.note = (c.note + "; " if c.note else "") + f"known load; leaves only what {best.name} leaves too"
+        return c.name, c, (f"the known {c.name} (no free parameter, ΔBIC = {c.delta_bic:.1f} > {DELTA_BIC_MIN:g}) "
+                           f"brings {', '.join(moved)} within tolerance ({f:.0%} of the mismatch); what it leaves "
+                           f"({', '.join(sorted(still))}) {best.name} leaves too, so {best.name}'s better score "
+                           f"(ΔBIC = {best.delta_bic:.1f}) is in regimes already explained, with free parameters")
+    return None
 
 
 def _normal_variation(normal: list[CandidateFit]) -> tuple[str, None, str]:

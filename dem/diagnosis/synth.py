@@ -32,6 +32,9 @@ GEOMETRIES = {
     "astm150": (600.0, 150.0, 150.0, 450.0, 150.0),
     "reference": (400.0, 100.0, 100.0, 300.0, 100.0),
     "slender": (1900.0, 100.0, 80.0, 1800.0, 600.0),
+    # a long strip (span/depth 30): its own weight takes 23-28 % off the test load's peak, where on
+    # "slender" (span/depth 22.5) it takes 13-15 %, below three tolerances of ASTM C78's precision
+    "long": (2500.0, 100.0, 80.0, 2400.0, 800.0),
 }
 
 #: benchmark ranges of the concealed effects' parameters (inside the physical bounds of

@@ -11,8 +11,10 @@ Exit status: 0 success, 2 bad input (one line on stderr naming the file/option; 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import os
 import sys
 
 __all__ = ["register", "handler", "build_parser", "SIMULATORS"]
@@ -97,6 +99,29 @@ def _human(d) -> str:
     return "\n".join(lines)
 
 
+@contextlib.contextmanager
+def _stdout_to_stderr(on: bool):
+    """With --json, stdout carries the JSON only: whatever the computation writes to file
+    descriptor 1 (a C library's message — LAPACK prints to it — or a stray print) goes to stderr."""
+    if not on:
+        yield
+        return
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)  # a C library writes to descriptor 1 whatever sys.stdout is
+    except OSError:
+        saved = None
+    try:
+        if saved is not None:
+            os.dup2(2, 1)
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        if saved is not None:
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
 def handler(args) -> int:
     from dem.records import RecordError
 
@@ -121,8 +146,9 @@ def handler(args) -> int:
                     raise _Bad(f"--effects: unknown effect {e!r} (known: {', '.join(fx.REGISTRY)})")
         sim = _simulator(args.simulator)
         from dem.diagnosis.core import diagnose
-        d = diagnose(args.record, sim, references=args.reference, budget=args.budget, candidates=cands,
-                     compliance_m_per_N=C)
+        with _stdout_to_stderr(args.json):
+            d = diagnose(args.record, sim, references=args.reference, budget=args.budget, candidates=cands,
+                         compliance_m_per_N=C)
     except (RecordError, _Bad) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

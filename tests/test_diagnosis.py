@@ -532,3 +532,27 @@ def test_decide_prefers_an_explaining_effect_the_record_predicts(monkeypatch):
     rate2 = _cand("rate_effect", 1, 325.4, mm(peak=2.5, pre_peak=0.3))
     rate2.params, rate2.predicted = dict(rate.params), True
     assert F.decide(before, base, [roller, rate2], None)[0] == "roller_friction"
+
+
+def test_cli_json_stdout_carries_only_the_json(batch_dir, capfd, monkeypatch):
+    """With --json, whatever the computation writes to file descriptor 1 (LAPACK prints its
+    'DLASCL' complaints there) goes to stderr: stdout parses as JSON."""
+    import os
+
+    import dem.diagnosis.core as core
+    from dem.cli_diagnose import main
+    d, b, refs = batch_dir
+    real = core.diagnose
+
+    def noisy(*a, **k):
+        os.write(1, b" ** On entry to DLASCL parameter number 4 had an illegal value\n")
+        print("a stray print")
+        return real(*a, **k)
+    monkeypatch.setattr(core, "diagnose", noisy)
+    rc = main([str(refs[0]), "--reference", str(refs[0]), str(refs[1]), "--json", "--budget", "5",
+               "--effects", "compliance"])
+    out, err = capfd.readouterr()
+    assert rc == 0, err
+    assert out.lstrip().startswith("{"), out[:200]
+    assert json.loads(out)["effect"] in ("none", "compliance")
+    assert "DLASCL" in err and "a stray print" in err

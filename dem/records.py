@@ -442,6 +442,10 @@ def _check_curve(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Sp
     # the crosshead must move at roughly the stated rate (catches s/min or mm/m mix-ups)
     slope = float(np.polyfit(t - t[0], x, 1)[0]) if t[-1] > t[0] else 0.0
     ratio = slope / st.rate_mm_per_s
+    if slope < 0:
+        raise RecordError(file, f"the crosshead moves at {slope:.4g} mm/s, backwards: crosshead_mm must grow in the "
+                                "loading direction (a sign convention of another machine? multiply by -1)",
+                          field="crosshead_mm")
     if not (0.2 <= ratio <= 5.0):
         raise RecordError(file, f"the crosshead advances at {slope:.4g} mm/s, setup.rate_mm_per_s is "
                                 f"{st.rate_mm_per_s:g} (factor {ratio:.3g}): time or displacement in other units?",

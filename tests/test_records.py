@@ -326,3 +326,13 @@ def test_yaml_errors_say_field_not_column(good):
     with pytest.raises(rec.RecordError) as ei:
         rec.load_record(good)
     assert "field 'setup.span_mm'" in str(ei.value) and "column" not in str(ei.value)
+
+
+def test_crosshead_of_the_other_sign_is_named(good):
+    def neg(L):
+        for i in range(1, len(L)):
+            c = L[i].split(",")
+            c[2] = repr(-float(c[2]))
+            L[i] = ",".join(c)
+    _edit_csv(good, neg)
+    _expect(good, "curve.csv", "backwards", field="crosshead_mm")

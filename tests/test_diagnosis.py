@@ -283,6 +283,8 @@ def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
     rho = rec.material.density_kg_m3
     # nothing fitted: the density is the record's own
     assert d.parameters == {"density_kg_m3": {"value": rho, "uncertainty": 0.0, "at_bound": False}}
+    sw = next(c for c in d.candidates if c["name"] == "self_weight")
+    assert sw["predicted"] is True and sw["k"] == 0
     L, Lt, a = 1.8, 1.9, (1.8 - 0.6) / 2
     w = rho * G_ACCEL * 0.100 * 0.080
     x = d._base_curve.crack_x_m

@@ -162,7 +162,7 @@ class CandidateFit:
                 "rmse_N": self.comparison.metrics["rmse_N"],
                 "peak_error_percent": self.comparison.metrics["peak_error_percent"],
                 "severity_after": {m.regime: m.severity for m in self.mismatch_after},
-                "change_in_tolerances": self.change, "prior_penalty": self.prior_chi2,
+                "change_in_tolerances": self.change, "predicted": self.predicted, "prior_penalty": self.prior_chi2,
                 "note": self.note}
 
 

@@ -315,6 +315,15 @@ def test_decide_with_nothing_flagged_tests_only_what_the_record_predicts(monkeyp
     assert F.decide(before, base, [sw], None)[0] == "none"
     sw.comparison = mm(peak=1.0, post_peak=1.0)  # moves nothing by a tolerance
     assert F.decide(before, base, [sw], None)[0] == "none"
+    # a regime pushed up a little but staying within WORSE_FLOOR is not made wrong (a rate
+    # effect stiffens the beam by its DIF on E) ...
+    rate = _cand("rate_effect", 1, 46.7, mm(peak=0.2, post_peak=1.0, initial_stiffness=1.09))
+    rate.predicted, rate.params = True, {"strain_rate_per_s": 1e-3}
+    before2 = mm(peak=1.9, post_peak=1.1, initial_stiffness=0.56)
+    assert F.decide(before2, _cand("baseline", 0, 0.0, before2), [rate], None)[0] == "rate_effect"
+    # ... one pushed beyond it is
+    rate.comparison = mm(peak=0.2, post_peak=1.0, initial_stiffness=1.7)
+    assert F.decide(before2, _cand("baseline", 0, 0.0, before2), [rate], None)[0] == "none"
 
 
 def test_diagnose_tests_the_predicted_self_weight_on_a_null_slender_beam(tmp_path):

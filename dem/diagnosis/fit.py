@@ -70,6 +70,8 @@ __all__ = ["Evaluator", "CandidateFit", "refit", "score_all", "decide", "runner_
 DELTA_BIC_MIN = 10.0
 #: a known load must move each flagged regime it explains by at least this many tolerances
 KNOWN_LOAD_MOVE = 0.5
+#: a predicted effect tested with nothing flagged may push a regime up to this many tolerances
+WORSE_FLOOR = 1.5
 #: a clearly flagged regime is explained when brought below max(FLAG, min(half, EXPLAINED_MAX))
 EXPLAINED_MAX = 4.0
 #: a fitted effect that changes the model by less than this many tolerances in every regime
@@ -553,7 +555,7 @@ def _predicted_when_unflagged(before: list[Mismatch], baseline: CandidateFit, ca
     the normal variation) can still be the answer — a prediction tested against the baseline, not
     a fit looking for a mismatch.  It is when it is significant at its fitted size, improves the
     BIC by more than DELTA_BIC_MIN, moves some regime at least one tolerance towards the record,
-    makes none worse by more than 0.5 and flags none.  Fitted effects are not tried (on null
+    makes none worse by more than 0.5 to beyond WORSE_FLOOR = 1.5 tolerances and flags none.  Fitted effects are not tried (on null
     records a 1–2-parameter effect gains up to ΔBIC ≈ 50 by fitting normal variation)."""
     sev0 = {m.regime: m.severity for m in before}
     ok = []
@@ -565,7 +567,9 @@ def _predicted_when_unflagged(before: list[Mismatch], baseline: CandidateFit, ca
         after = {m.regime: m.severity for m in c.mismatch_after}
         sig, why = fx.get(c.name).significant(c.params, aligned)
         moved = any(sev0[r] - v >= 1.0 for r, v in after.items() if r in sev0)
-        worse = any(v > sev0.get(r, 0.0) + 0.5 for r, v in after.items())
+        # worse: a regime pushed up by more than half a tolerance to beyond WORSE_FLOOR (a regime
+        # that stays within WORSE_FLOOR tolerances is not made wrong by the prediction)
+        worse = any(v > max(sev0.get(r, 0.0) + 0.5, WORSE_FLOOR) for r, v in after.items())
         c.explains = bool(sig and moved and not worse and not any(m.flagged for m in c.mismatch_after))
         if not sig:
             c.note = (c.note + "; " if c.note else "") + "not significant: " + why

@@ -389,3 +389,23 @@ def test_flaw_quick_fit_finds_the_depth_where_the_crack_jumps_to_the_flaw():
         assert g.quick_fit(ctx)["depth_m"] > a_star + step / 4
     finally:
         Flaw.QUICK_BISECT = nb
+
+
+def test_flaw_at_a_support_is_no_flaw_and_no_division_by_zero(tmp_path):
+    """A flaw fitted onto a support (its bound, |x| = L/2) sits where the moment is zero: the
+    beam cracks at mid-span as without it, and the hinge divides by no zero lever (the
+    RuntimeWarnings are errors here)."""
+    import warnings
+
+    from dem.diagnosis import HingeSimulator
+    from dem.diagnosis.simulator import SimInput
+    from dem.diagnosis.synth import generate, make_batch
+    from dem.records import load_record
+    generate(tmp_path / "r", make_batch(1), None, "seed", seed=1)
+    inp = SimInput.from_record(load_record(tmp_path / "r"))
+    sim = HingeSimulator()
+    base = sim.simulate(inp)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        c = sim.simulate(inp.with_effect("flaw", {"x_m": 0.5 * inp.span_m, "depth_m": 0.03}))
+    assert c.crack_x_m == 0.0 and float(c.load_N.max()) == pytest.approx(float(base.load_N.max()), rel=1e-6)

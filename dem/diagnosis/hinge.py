@@ -255,7 +255,9 @@ class HingeSimulator:
         """Trace the hinge: arrays P, κ, M, Δθ, w_bottom, crack height over the ε_b steps."""
         d = inp.depth_m
         L, a = inp.span_m, inp.shear_span_m
-        ax = min(a, 0.5 * L - abs(x_c))  # lever of the reaction at the crack section
+        # lever of the reaction at the crack section; a section at (or beyond) a support carries no
+        # moment — floored so that it needs a huge load to crack and never governs (no 0/0)
+        ax = max(min(a, 0.5 * L - abs(x_c)), 1e-3 * a)
         lever = ax - mu * 0.5 * d
         _, phi = softening_curve(shape, 1.0, 1.0, r, self.hordijk_c)
         # inversion tables D(u) = u + λ·φ(u) per distinct λ

@@ -161,6 +161,15 @@ def _mismatches(**sev):
     return [Mismatch(r, v, flagged=v >= FLAG) for r, v in sev.items()]
 
 
+@pytest.fixture
+def F(monkeypatch):
+    """dem.diagnosis.fit with locate() taking a candidate's "comparison" as its located mismatch
+    (the decide() tests give each candidate its mismatch after the fit directly)."""
+    import dem.diagnosis.fit as fit
+    monkeypatch.setattr(fit, "locate", lambda al, after: after)
+    return fit
+
+
 def _cand(name, k, dbic, after):
     from dem.diagnosis.fit import CandidateFit
     c = CandidateFit(name, "material", {}, {}, k, 0, 1.0, 10, 0.0, comparison=after, curve=None)
@@ -168,13 +177,11 @@ def _cand(name, k, dbic, after):
     return c
 
 
-def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(monkeypatch):
+def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(F):
     """decide(): (1) a candidate that leaves every (marginal) flag where it was explains nothing;
     (2) a prediction with no free parameter within AMBIGUOUS_BIC_GAP of a fitted best one is the
     answer, outside that gap the better fit is."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(post_peak=2.7, peak=1.5)
     base = _cand("baseline", 0, 0.0, before)
     stays = _cand("surface_damage", 2, 40.0, mm(post_peak=2.2, peak=1.0))  # marginal flag not resolved
@@ -213,14 +220,12 @@ def test_small_budget_does_not_crash_a_refit_whose_quick_fit_spent_it(tmp_path):
     assert fl and fl[0]["simulator_calls"] >= Flaw.QUICK_GRID
 
 
-def test_decide_known_load_first_then_the_better_fit(monkeypatch):
+def test_decide_known_load_first_then_the_better_fit(F):
     """A known load (self_weight with the record's density, k = 0) that leaves every regime within
     tolerance and moves each flag by at least KNOWN_LOAD_MOVE is the answer even when a fitted
     rival scores better (what it gains beyond that is model error); one that leaves a flag, or
     moves it by less (a load too small to matter), is not."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=3.6, post_peak=2.4)
     base = _cand("baseline", 0, 0.0, before)
     soft = _cand("softening", 2, 285.0, mm(peak=0.1, post_peak=0.1))
@@ -246,14 +251,12 @@ def test_decide_known_load_first_then_the_better_fit(monkeypatch):
     assert F.decide(before, _cand("baseline", 0, 0.0, before), [soft, sw3], None)[0] == "softening"
 
 
-def test_decide_none_when_an_effect_within_normal_variation_reproduces_the_mismatch(monkeypatch):
+def test_decide_none_when_an_effect_within_normal_variation_reproduces_the_mismatch(F):
     """A softening fit whose GF is within twice its normal scatter (|ln GF_factor| < 2·0.3) is the
     baseline's own parameter moved within its uncertainty: when it explains the flags at least as
     well as any significant candidate the answer is none; a significant candidate that scores
     better is named."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(post_peak=2.7, crack_height=3.1)
     base = _cand("baseline", 0, 0.0, before)
     soft = _cand("softening", 2, 30.0, mm(post_peak=0.1, crack_height=0.5))
@@ -293,13 +296,11 @@ def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
     assert dP == pytest.approx(2 * M / a, rel=0.03)
 
 
-def test_decide_with_nothing_flagged_tests_only_what_the_record_predicts(monkeypatch):
+def test_decide_with_nothing_flagged_tests_only_what_the_record_predicts(F):
     """No regime flagged: a fitted effect is never the answer, however much it gains (normal
     variation); an effect the record predicts (stated density / loading rate) is, when it gains
     more than DELTA_BIC_MIN, moves a regime one tolerance towards the record and flags nothing."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=1.7, post_peak=1.1)
     base = _cand("baseline", 0, 0.0, before)
     fitted = _cand("strength_scatter", 1, 50.0, mm(peak=0.1, post_peak=0.5))
@@ -340,14 +341,12 @@ def test_diagnose_tests_the_predicted_self_weight_on_a_null_slender_beam(tmp_pat
     assert d.candidates[0]["delta_bic"] < 0
 
 
-def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(monkeypatch):
+def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(F):
     """When no candidate removes every flag, the best significant one that removes at least
     PARTLY_EXPLAINED (80 %) of the mismatch beyond one tolerance, Σ max(0, s − 1)², is named
     (with the fraction and what is left in the reason); one that removes less leaves the answer
     unexplained."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=9.0, pre_peak=8.0, post_peak=3.7)  # excess 64 + 49 + 7.29 = 120.29
     base = _cand("baseline", 0, 0.0, before)
     half = _cand("softening", 2, 600.0, mm(peak=6.0, pre_peak=5.0, post_peak=1.0))  # 25 + 16: 66 % removed
@@ -435,12 +434,10 @@ def test_cli_reference_list_form_and_a_missing_record(batch_dir, tmp_path, capsy
     assert rc == 2 and "RECORD_DIR is missing" in err and "put RECORD_DIR first" in err
 
 
-def test_decide_a_clear_flag_halved_but_still_far_off_is_not_explained(monkeypatch):
+def test_decide_a_clear_flag_halved_but_still_far_off_is_not_explained(F):
     """A regime 14 tolerances off brought to 7 is not explained (EXPLAINED_MAX); brought to 3.9 it
     is (with the other flag resolved)."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=14.0, post_peak=3.0)
     base = _cand("baseline", 0, 0.0, before)
     half = _cand("flaw", 2, 600.0, mm(peak=7.0, post_peak=1.0))
@@ -473,14 +470,12 @@ def test_decide_a_fit_that_changes_the_model_by_less_than_a_tolerance_is_normal_
     assert F.decide(before, base, [big], None)[0] == "surface_damage" and big.change["initial_stiffness_net"] == pytest.approx(2.0)
 
 
-def test_decide_known_load_when_the_better_rival_leaves_the_same_flags(monkeypatch):
+def test_decide_known_load_when_the_better_rival_leaves_the_same_flags(F):
     """No candidate removes every flag (the stiffness is off by the specimen's own modulus): the
     flaw removes 86 % of the mismatch and scores better, but what the known self weight leaves
     (the stiffness) the flaw leaves too — the self weight is the answer.  When the known load
     leaves a flag the rival resolves, the rival is."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(initial_stiffness=3.3, peak=6.46)
     base = _cand("baseline", 0, 0.0, before)
     flaw = _cand("flaw", 2, 299.5, mm(initial_stiffness=3.2, peak=1.0))
@@ -525,13 +520,11 @@ def test_align_envelope_constant_deflection_and_a_short_curve(tmp_path):
     assert als.peak_N > 0 and len(als.grid_m) > 0
 
 
-def test_decide_prefers_an_explaining_effect_the_record_predicts(monkeypatch):
+def test_decide_prefers_an_explaining_effect_the_record_predicts(F):
     """A record loaded far above the quasi-static rate: the rate effect it predicts explains the
     higher peak, and a fitted roller friction explains it too with a better BIC — the predicted
     one is the answer; when the rate effect does not explain the flags, roller friction is."""
-    import dem.diagnosis.fit as F
     mm = _mismatches
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
     before = mm(peak=3.14, pre_peak=1.3)
     base = _cand("baseline", 0, 0.0, before)
     roller = _cand("roller_friction", 1, 335.7, mm(peak=0.87, pre_peak=0.2))

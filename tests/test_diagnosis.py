@@ -560,3 +560,29 @@ def test_cli_json_stdout_carries_only_the_json(batch_dir, capfd, monkeypatch):
     assert out.lstrip().startswith("{"), out[:200]
     assert json.loads(out)["effect"] in ("none", "compliance")
     assert "DLASCL" in err and "a stray print" in err
+
+
+def test_decide_prefers_an_explanation_that_flags_nothing_new_then_one_that_leaves_nothing(F):
+    """Of two explaining candidates, one that flags a regime the baseline had within tolerance
+    (a notch that makes the net stiffness too soft) loses to one that does not, whatever its BIC;
+    of two that add nothing, one that leaves a marginal flag loses to one that leaves none."""
+    mm = _mismatches
+    before = mm(peak=9.9, post_peak=6.4, initial_stiffness_net=0.6)
+    base = _cand("baseline", 0, 0.0, before)
+    flaw = _cand("flaw", 2, 919.0, mm(peak=1.5, post_peak=1.4, initial_stiffness_net=2.9))
+    scat = _cand("strength_scatter", 1, 824.0, mm(peak=1.9, post_peak=2.7, initial_stiffness_net=0.6))
+    eff, chosen, why = F.decide(before, base, [flaw, scat], None)
+    assert flaw.explains and scat.explains  # both pass the explaining rule (marginal flags allowed)
+    assert eff == "strength_scatter" and "initial_stiffness_net 2.90" in why
+    # nobody clean of new flags: the better BIC stays
+    scat.comparison = mm(peak=1.9, post_peak=2.7, initial_stiffness_net=2.2)
+    assert F.decide(before, base, [flaw, scat], None)[0] == "flaw"
+    # a flag left where the baseline had it against none left: the clean one
+    before = mm(peak=6.6, initial_stiffness_net=2.95, pre_peak=2.3)
+    base = _cand("baseline", 0, 0.0, before)
+    surf = _cand("surface_damage", 2, 340.6, mm(peak=1.7, initial_stiffness_net=2.3, pre_peak=0.4))
+    flaw = _cand("flaw", 2, 332.7, mm(peak=0.6, initial_stiffness_net=0.1, pre_peak=1.0))
+    eff, chosen, why = F.decide(before, base, [surf, flaw], None)
+    assert eff == "flaw" and "leaves initial_stiffness_net 2.30 flagged" in why
+    # and with no rival the one that leaves a marginal flag is still the answer
+    assert F.decide(before, base, [surf], None)[0] == "surface_damage"

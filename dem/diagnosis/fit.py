@@ -23,7 +23,9 @@ record and flags none (:func:`_predicted_when_unflagged`); else ``none``.  Other
 mismatch (every clearly flagged regime, severity >= FLAG + 1, falls below max(FLAG, half of what
 it was, at most EXPLAINED_MAX = 4); marginal ones do not get worse; at least one flagged regime falls below FLAG — a
 candidate that leaves every flag where it was explains nothing; no other regime becomes flagged
-beyond FLAG + 1); among the accepted ones a candidate with no free parameter (k = 0: self_weight
+beyond FLAG + 1); among the accepted ones one that flags no regime the baseline had within tolerance is
+preferred, and among those one that leaves nothing flagged (:func:`_cleanest`: the located
+regimes before the BIC's gains elsewhere on the curve); then a candidate with no free parameter (k = 0: self_weight
 with the record's density) within AMBIGUOUS_BIC_GAP of the best is preferred (a prediction that
 could have failed and did not).  A KNOWN load (KNOWN_LOADS: self_weight with the record's
 density) is corrected for first: when it leaves every regime within tolerance and moves each
@@ -464,6 +466,12 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
               and _explains_ignoring_significance(c, flagged)]
     if ok:
         best = max(ok, key=lambda c: c.delta_bic)
+        # what the located regimes say comes before what the BIC gains on top (the BIC sums the
+        # whole load curve, where every candidate also fits some of the specimen's own deviation
+        # from the baseline): a candidate that flags a regime the baseline had within tolerance
+        # contradicts the record there, and one that leaves nothing flagged accounts for all of
+        # the located mismatch (:func:`_cleanest`)
+        best = _cleanest(ok, flagged, best)
         # a prediction with no free parameter (self_weight with the record's density) that the
         # data do not tell apart from the best fitted candidate is the answer: it risked being
         # wrong and was not, where a fitted one could bend to the data (Popper; Jefferys & Berger
@@ -512,7 +520,9 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
                                      f"in BIC but is a hypothesis the record does not state")
         if normal and max(c.delta_bic for c in normal) >= best.delta_bic:
             return _normal_variation(normal)
-        return best.name, best, f"ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g} and it explains the flagged regimes"
+        pref = [n for n in best.note.split("; ") if n.startswith("preferred to ")]
+        return best.name, best, (f"ΔBIC = {best.delta_bic:.1f} > {DELTA_BIC_MIN:g} and it explains the flagged regimes"
+                                 + (f"; {pref[0]}" if pref else ""))
     if normal:
         return _normal_variation(normal)
     part = _partly_explaining(before, cands, aligned)
@@ -546,6 +556,36 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
     else:
         why = "no candidate could be tried"
     return "unexplained", None, why
+
+
+def _new_flags(c: CandidateFit, flagged: list[Mismatch]) -> list[Mismatch]:
+    """Regimes the candidate flags (severity >= FLAG) that the baseline had within tolerance."""
+    prev = {m.regime for m in flagged}
+    return [m for m in (c.mismatch_after or []) if m.flagged and m.regime not in prev]
+
+
+def _cleanest(ok: list[CandidateFit], flagged: list[Mismatch], best: CandidateFit) -> CandidateFit:
+    """Among the explaining candidates ``ok``, the best-scoring one that flags no regime the
+    baseline had within tolerance (:func:`_new_flags`: e.g. a flaw whose notch makes the net
+    stiffness 3 tolerances too soft where the baseline matched it), and among those the
+    best-scoring one that leaves no regime flagged at all; ``best`` when it already is one.  The
+    explaining rule (:func:`decide`) lets an explanation leave, or add, marginal flags (FLAG ..
+    FLAG + 1); when a rival explains the same mismatch without them, the rival is the answer,
+    whatever the first gains in BIC elsewhere on the curve (a weak section and a shallow notch
+    differ in BIC by what each absorbs of the specimen's own deviation from the baseline)."""
+    pool = [c for c in ok if not _new_flags(c, flagged)] or ok
+    clean = [c for c in pool if not any(m.flagged for m in (c.mismatch_after or []))]
+    pool = clean or pool
+    if best in pool:
+        return best
+    chosen = max(pool, key=lambda c: c.delta_bic)
+    left = [m for m in best.mismatch_after if m.flagged]
+    chosen.note = (chosen.note + "; " if chosen.note else "") + (
+        f"preferred to {best.name} (ΔBIC {best.delta_bic:.1f}), which "
+        + ("flags " + ", ".join(f"{m.regime} {m.severity:.2f}" for m in _new_flags(best, flagged))
+           + " that the baseline had within tolerance" if _new_flags(best, flagged) else
+           "leaves " + ", ".join(f"{m.regime} {m.severity:.2f}" for m in left) + " flagged"))
+    return chosen
 
 
 def _predicted_when_unflagged(before: list[Mismatch], baseline: CandidateFit, cands: list[CandidateFit],

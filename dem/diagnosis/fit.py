@@ -24,8 +24,8 @@ mismatch (every clearly flagged regime, severity >= FLAG + 1, falls below max(FL
 it was, at most EXPLAINED_MAX = 4); marginal ones do not get worse; at least one flagged regime falls below FLAG — a
 candidate that leaves every flag where it was explains nothing; no other regime becomes flagged
 beyond FLAG + 1); among the accepted ones one that flags no regime the baseline had within tolerance is
-preferred, and among those one that leaves nothing flagged (:func:`_cleanest`: the located
-regimes before the BIC's gains elsewhere on the curve); then a candidate with no free parameter (k = 0: self_weight
+preferred, and among those one that explains every flagged regime, marginal ones too
+(:func:`_cleanest`: the located regimes before the BIC's gains elsewhere on the curve); then a candidate with no free parameter (k = 0: self_weight
 with the record's density) within AMBIGUOUS_BIC_GAP of the best is preferred (a prediction that
 could have failed and did not).  A KNOWN load (KNOWN_LOADS: self_weight with the record's
 density) is corrected for first: when it leaves every regime within tolerance and moves each
@@ -564,27 +564,37 @@ def _new_flags(c: CandidateFit, flagged: list[Mismatch]) -> list[Mismatch]:
     return [m for m in (c.mismatch_after or []) if m.flagged and m.regime not in prev]
 
 
+def _left_unexplained(c: CandidateFit, flagged: list[Mismatch]) -> list[Mismatch]:
+    """The baseline's flagged regimes that the candidate leaves above what counts as explained
+    for a clear flag, max(FLAG, min(half, EXPLAINED_MAX)) — marginal flags (FLAG .. FLAG + 1)
+    included, which the explaining rule lets a candidate leave where they were."""
+    after = {m.regime: m for m in (c.mismatch_after or [])}
+    return [after[m.regime] for m in flagged if m.regime in after
+            and after[m.regime].severity > max(FLAG, min(0.5 * m.severity, EXPLAINED_MAX))]
+
+
 def _cleanest(ok: list[CandidateFit], flagged: list[Mismatch], best: CandidateFit) -> CandidateFit:
     """Among the explaining candidates ``ok``, the best-scoring one that flags no regime the
     baseline had within tolerance (:func:`_new_flags`: e.g. a flaw whose notch makes the net
     stiffness 3 tolerances too soft where the baseline matched it), and among those the
-    best-scoring one that leaves no regime flagged at all; ``best`` when it already is one.  The
-    explaining rule (:func:`decide`) lets an explanation leave, or add, marginal flags (FLAG ..
-    FLAG + 1); when a rival explains the same mismatch without them, the rival is the answer,
+    best-scoring one that explains every flagged regime, the marginal ones too, by the clear-flag
+    standard (:func:`_left_unexplained`); ``best`` when it already is one.  The explaining rule
+    (:func:`decide`) lets an explanation add a marginal flag (FLAG .. FLAG + 1) or leave one where
+    it was; when a rival explains the same mismatch without doing so, the rival is the answer,
     whatever the first gains in BIC elsewhere on the curve (a weak section and a shallow notch
     differ in BIC by what each absorbs of the specimen's own deviation from the baseline)."""
     pool = [c for c in ok if not _new_flags(c, flagged)] or ok
-    clean = [c for c in pool if not any(m.flagged for m in (c.mismatch_after or []))]
-    pool = clean or pool
+    pool = [c for c in pool if not _left_unexplained(c, flagged)] or pool
     if best in pool:
         return best
     chosen = max(pool, key=lambda c: c.delta_bic)
-    left = [m for m in best.mismatch_after if m.flagged]
+    new = _new_flags(best, flagged)
     chosen.note = (chosen.note + "; " if chosen.note else "") + (
         f"preferred to {best.name} (ΔBIC {best.delta_bic:.1f}), which "
-        + ("flags " + ", ".join(f"{m.regime} {m.severity:.2f}" for m in _new_flags(best, flagged))
-           + " that the baseline had within tolerance" if _new_flags(best, flagged) else
-           "leaves " + ", ".join(f"{m.regime} {m.severity:.2f}" for m in left) + " flagged"))
+        + ("flags " + ", ".join(f"{m.regime} {m.severity:.2f}" for m in new)
+           + " that the baseline had within tolerance" if new else
+           "leaves " + ", ".join(f"{m.regime} {m.severity:.2f}" for m in _left_unexplained(best, flagged))
+           + " flagged"))
     return chosen
 
 

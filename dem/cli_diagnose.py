@@ -40,7 +40,9 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("record", metavar="RECORD_DIR", nargs="?", default=None, help="record folder")
     p.add_argument("--reference", action="extend", nargs="+", default=[], metavar="RECORD_DIR",
                    help="companion specimen(s) of the same batch taken as normal (--reference A B, or "
-                        "--reference A --reference B)")
+                        "--reference A --reference B); 'auto': the sibling folders named as controls "
+                        "(ref, reference, control, ctrl, companion, normal as a word of the name) whose "
+                        "material block states the same values (dem.diagnosis.companions)")
     p.add_argument("--simulator", default="hinge", choices=["hinge", "dem"],
                    help="hinge: fast cohesive-hinge surrogate (default); dem: the DEM flexure run")
     p.add_argument("--budget", type=int, default=40, help="simulator calls per candidate refit (default 40)")
@@ -144,10 +146,21 @@ def handler(args) -> int:
             for e in cands:
                 if e not in fx.REGISTRY:
                     raise _Bad(f"--effects: unknown effect {e!r} (known: {', '.join(fx.REGISTRY)})")
+        refs = list(args.reference)
+        if "auto" in refs:
+            if len(refs) > 1:
+                raise _Bad("--reference auto: finds the companions itself; give it alone, or name the folders")
+            if not os.path.isdir(args.record):
+                raise _Bad(f"{args.record}: no such record folder")
+            from dem.diagnosis.companions import find_companions
+            refs = [str(r) for r in find_companions(args.record)]
+            print("companions found by name: " + (", ".join(refs) if refs else
+                                                   "none (no sibling folder named as a control with the same "
+                                                   "material): diagnosed without references"), file=sys.stderr)
         sim = _simulator(args.simulator)
         from dem.diagnosis.core import diagnose
         with _stdout_to_stderr(args.json):
-            d = diagnose(args.record, sim, references=args.reference, budget=args.budget, candidates=cands,
+            d = diagnose(args.record, sim, references=refs, budget=args.budget, candidates=cands,
                          compliance_m_per_N=C)
     except (RecordError, _Bad) as e:
         print(f"error: {e}", file=sys.stderr)

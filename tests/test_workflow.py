@@ -90,3 +90,16 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     # a second run finds everything up to date and does nothing
     proc = snakemake(tmp_path, "--configfile", str(SMOKE), "--dry-run")
     assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+def test_diagnosis_rule_finds_companions_by_name_without_companions_yaml(tmp_path):
+    """A records folder without companions.yaml: the rule takes the sibling folders named as
+    controls with the same material (dem.diagnosis.companions) as the references."""
+    recs = tmp_path / "recs"
+    for n in ("batch_A_beam3", "batch_A_ref1", "batch_A_ref2"):
+        shutil.copytree(REPO / "data" / "records" / n, recs / n)
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text(f"diagnosis:\n  records_dir: {recs}\n")
+    snakemake(tmp_path, "results/diagnosis/batch_A_beam3.json", "--configfile", str(cfg))
+    dg = json.loads((tmp_path / "results" / "diagnosis" / "batch_A_beam3.json").read_text())
+    assert any("calibrated on 2 reference record(s)" in n for n in dg["notes"])

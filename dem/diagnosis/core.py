@@ -396,7 +396,8 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
                      f"values through fib MC2010 (ft from the splitting or compressive strength, GF from fc); a "
                      f"mismatch in this many regimes may be that material, not a missing effect (another "
                      f"simulator's stated values relate to its beams differently) — give companion records with "
-                     f"--reference to calibrate it")
+                     f"--reference to calibrate it (--reference auto takes the sibling folders named as controls, "
+                     f"ref/control/…, with the same material)")
     best = chosen if chosen is not None else baseline
     cal_d = cal.to_dict() if cal else None
     d = Diagnosis(

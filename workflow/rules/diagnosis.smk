@@ -9,7 +9,9 @@
 #     budget: 40              # simulator calls per candidate refit
 #     radius_mm: 5.0          # DEM sphere radius (simulator: dem)
 #     references: {}          # record -> [companion record names taken as normal]; default: the
-#                             # records dir's companions.yaml when present
+#                             # records dir's companions.yaml when present, else the sibling
+#                             # folders named as controls with the same material
+#                             # (dem.diagnosis.companions, as `--reference auto`)
 #     effects: null           # list of candidate names (default: all the simulator supports)
 
 DIAG = config.get("diagnosis", {}) or {}
@@ -20,6 +22,19 @@ if not DIAG_REFS and os.path.exists(os.path.join(DIAG_RECORDS, "companions.yaml"
 
     with open(os.path.join(DIAG_RECORDS, "companions.yaml")) as _fh:
         DIAG_REFS = _yaml.safe_load(_fh) or {}
+
+
+DIAG_AUTO_REFS = not DIAG_REFS
+
+
+def diagnosis_references(name):
+    """Companion record names of a record: the configured / companions.yaml list, else those
+    found by name (dem.diagnosis.companions.find_companions)."""
+    if not DIAG_AUTO_REFS:
+        return list(DIAG_REFS.get(name, []))
+    from dem.diagnosis.companions import find_companions
+
+    return [os.path.basename(str(p)) for p in find_companions(os.path.join(DIAG_RECORDS, name))]
 
 
 def diagnosis_records():
@@ -33,7 +48,7 @@ def diagnosis_outputs():
 
 
 def _diagnosis_record_files(wc):
-    names = [wc.record] + list(DIAG_REFS.get(wc.record, []))
+    names = [wc.record] + diagnosis_references(wc.record)
     files = []
     for n in names:
         d = os.path.join(DIAG_RECORDS, n)
@@ -55,7 +70,7 @@ rule diagnosis:
         record=r"[^/]+",
     params:
         record_dir=lambda wc: os.path.join(DIAG_RECORDS, wc.record),
-        references=lambda wc: [os.path.join(DIAG_RECORDS, n) for n in DIAG_REFS.get(wc.record, [])],
+        references=lambda wc: [os.path.join(DIAG_RECORDS, n) for n in diagnosis_references(wc.record)],
         simulator=DIAG.get("simulator", "hinge"),
         budget=int(DIAG.get("budget", 40)),
         radius_mm=float(DIAG.get("radius_mm", 5.0)),

@@ -153,6 +153,13 @@ def test_runner_up_evidence_ratio():
     b.delta_bic = 20.0
     assert not runner_up(a, [a, b, c])["ambiguous"]
     assert runner_up(None, [a, b]) is None
+    # a chosen one that won by a rule, not by the BIC (a rival flags a regime the baseline had
+    # right): a rival far ahead is no tie, one just ahead is
+    b.delta_bic = 135.0
+    ru = runner_up(a, [a, b, c])
+    assert ru["bic_gap"] == pytest.approx(-95.0) and not ru["ambiguous"] and ru["not_told_apart"] == []
+    b.delta_bic = 42.0
+    assert runner_up(a, [a, b, c])["ambiguous"]
 
 
 def _mismatches(**sev):

@@ -382,7 +382,7 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
             reason += (f"; {', '.join(chosen.at_bound)} at the bound of its range: the record asks for more than "
                        f"this effect can be within its bounds, so it may be only part of the answer")
     ru = runner_up(chosen, fits)
-    if ru is not None and ru["ambiguous"] and ru["bic_gap"] < 0:
+    if ru is not None and ru["bic_gap"] < 0:
         reason += (f"; {ru['name']} scores better by a BIC gap of {-ru['bic_gap']:.1f} with fitted parameters "
                    f"(evidence ratio {1 / max(ru['evidence_ratio'], 1e-300):.3g} for it), but see above why it is not the answer")
     elif ru is not None and ru["ambiguous"]:

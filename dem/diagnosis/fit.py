@@ -724,7 +724,9 @@ def runner_up(chosen: CandidateFit | None, cands: list[CandidateFit]) -> dict | 
     r = max(rivals, key=lambda c: c.delta_bic)
     gap = float(chosen.delta_bic - r.delta_bic)
     return {"name": r.name, "bic_gap": gap, "evidence_ratio": float(math.exp(min(gap, 1400.0) / 2.0)),
-            "ambiguous": bool(gap < AMBIGUOUS_BIC_GAP),
+            # (a negative gap: the chosen one won by a rule, not by the BIC — a rival that
+            # flags a regime the baseline had right, :func:`_cleanest`; ambiguous within the gap)
+            "ambiguous": bool(abs(gap) < AMBIGUOUS_BIC_GAP),
             "parameters": {k: float(v) for k, v in r.params.items()},
             "not_told_apart": [c.name for c in sorted(rivals, key=lambda c: -c.delta_bic)
-                               if chosen.delta_bic - c.delta_bic < AMBIGUOUS_BIC_GAP]}
+                               if abs(chosen.delta_bic - c.delta_bic) < AMBIGUOUS_BIC_GAP]}

@@ -469,8 +469,8 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
         # what the located regimes say comes before what the BIC gains on top (the BIC sums the
         # whole load curve, where every candidate also fits some of the specimen's own deviation
         # from the baseline): a candidate that flags a regime the baseline had within tolerance
-        # contradicts the record there, and one that leaves nothing flagged accounts for all of
-        # the located mismatch (:func:`_cleanest`)
+        # contradicts the record there, and one that explains every flagged regime (marginal ones
+        # too) accounts for more of the located mismatch than one that leaves some (:func:`_cleanest`)
         best = _cleanest(ok, flagged, best)
         # a prediction with no free parameter (self_weight with the record's density) that the
         # data do not tell apart from the best fitted candidate is the answer: it risked being

@@ -14,6 +14,8 @@
 #                             # (dem.diagnosis.companions, as `--reference auto`)
 #     effects: null           # list of candidate names (default: all the simulator supports)
 
+import functools
+
 DIAG = config.get("diagnosis", {}) or {}
 DIAG_RECORDS = repo_path(DIAG.get("records_dir", "data/records"))
 DIAG_REFS = DIAG.get("references") or {}
@@ -27,14 +29,15 @@ if not DIAG_REFS and os.path.exists(os.path.join(DIAG_RECORDS, "companions.yaml"
 DIAG_AUTO_REFS = not DIAG_REFS
 
 
+@functools.lru_cache(maxsize=None)
 def diagnosis_references(name):
     """Companion record names of a record: the configured / companions.yaml list, else those
     found by name (dem.diagnosis.companions.find_companions)."""
     if not DIAG_AUTO_REFS:
-        return list(DIAG_REFS.get(name, []))
+        return tuple(DIAG_REFS.get(name, []))
     from dem.diagnosis.companions import find_companions
 
-    return [os.path.basename(str(p)) for p in find_companions(os.path.join(DIAG_RECORDS, name))]
+    return tuple(os.path.basename(str(p)) for p in find_companions(os.path.join(DIAG_RECORDS, name)))
 
 
 def diagnosis_records():
@@ -48,7 +51,7 @@ def diagnosis_outputs():
 
 
 def _diagnosis_record_files(wc):
-    names = [wc.record] + diagnosis_references(wc.record)
+    names = [wc.record, *diagnosis_references(wc.record)]
     files = []
     for n in names:
         d = os.path.join(DIAG_RECORDS, n)

@@ -58,7 +58,11 @@ RECOVER = {
     "compliance": ("extra compliance (m/N)", lambda t, d: t["params"]["compliance_m_per_N"],
                    lambda d: _p(d, "compliance_m_per_N"), 0.15, "rel"),
     "roller_friction": ("mu", lambda t, d: t["params"]["mu"], lambda d: _p(d, "mu"), 0.10, "abs"),
-    "strength_scatter": ("cov of ft", lambda t, d: t["params"]["cov"], lambda d: _p(d, "cov"), 0.10, "abs"),
+    # one specimen shows its weakest section, not the field's cov (reported, loosely: ±σ_n/|z_n|):
+    # the strength of the section that cracked is what it can be checked on
+    "strength_scatter": ("cracked-section ft / ft", lambda t, d: t["crack_ft_Pa"] / t["ft_true_Pa"],
+                         lambda d: None if _p(d, "weakest_section_ft_Pa") is None
+                         else _p(d, "weakest_section_ft_Pa") / (1e6 * d.baseline["ft_MPa"]), 0.10, "rel"),
     "flaw": ("flaw depth (m)", lambda t, d: t["params"]["depth_m"], lambda d: _p(d, "depth_m"), 0.30, "rel"),
     "surface_damage": ("damage x thickness (m)", lambda t, d: t["params"]["damage"] * t["params"]["thickness_m"],
                        lambda d: None if _p(d, "damage") is None else _p(d, "damage") * _p(d, "thickness_m"),

@@ -10,6 +10,7 @@ from dem.diagnosis import HingeSimulator, diagnose
 from dem.diagnosis.core import baseline_input, calibrate_references
 from dem.diagnosis.fit import Evaluator
 from dem.diagnosis.locate import align, compare, locate
+from dem.diagnosis.simulator import SimInput
 from dem.diagnosis.synth import LAB_COMPLIANCE, generate, make_batch
 from dem.records import load_record
 
@@ -593,3 +594,28 @@ def test_decide_prefers_an_explanation_that_flags_nothing_new_then_one_that_leav
     assert eff == "flaw" and "leaves initial_stiffness_net 2.30 flagged" in why
     # and with no rival the one that leaves a marginal flag is still the answer
     assert F.decide(before, base, [surf], None)[0] == "surface_damage"
+
+
+def test_strength_scatter_reports_the_cracked_section_and_a_weakest_link_cov_uncertainty():
+    """strength_scatter's report: the cracked section's ft = ft·(1 + cov·z_n) (what the hinge's
+    "expected" mode applies), and cov with the weakest-link spread σ_n/|z_n| added — checked
+    against a Monte Carlo of the smallest of n standard normals."""
+    from dem.diagnosis.effects.strength_scatter import StrengthScatter, min_normal_sd
+    from dem.diagnosis.hinge import expected_min_normal
+
+    rng = np.random.default_rng(0)
+    for n in (1, 3, 10):
+        mc = rng.standard_normal((200_000, n)).min(axis=1)
+        assert min_normal_sd(n) == pytest.approx(mc.std(), rel=0.01)
+    inp = SimInput(0.5, 0.1, 0.1, 0.45, 0.15, 1e-6, material={"E_Pa": 30e9, "ft_Pa": 3e6, "GF_N_per_m": 120.0})
+    eff = StrengthScatter()
+    p = {"cov": 0.2, "n_sections": 3.0, "moment_ratio": 1.0, "x_m": 0.01}
+    rep = eff.report(p, {"cov": 0.01}, inp)
+    zn = expected_min_normal(3.0)
+    assert rep["weakest_section_ft_Pa"]["value"] == pytest.approx(3e6 * (1 + 0.2 * zn))
+    assert rep["weakest_section_ft_Pa"]["derived"]
+    assert rep["cov"]["uncertainty"] == pytest.approx(math.hypot(0.01, 0.2 * min_normal_sd(3.0) / abs(zn)))
+    assert rep["cov"]["uncertainty"] > 0.5 * 0.2  # one specimen: cov known to within about ±90 %
+    # the hinge applies the same factor to the section it cracks
+    c = HingeSimulator().simulate(eff.apply(inp, p))
+    assert c.info["crack_ft_factor"] == pytest.approx(eff.local_factor(p))

@@ -265,12 +265,19 @@ def _fit_summary(c: CandidateFit) -> dict:
     return {k: m.get(k) for k in FIT_KEYS}
 
 
-def _params_out(c: CandidateFit | None) -> dict:
+def _params_out(c: CandidateFit | None, inp: SimInput | None = None) -> dict:
+    """The chosen fit's parameters {name: {value, uncertainty, at_bound}}, with what the effect
+    adds to report (:meth:`Effect.report`: a derived quantity, an uncertainty the data make
+    larger than the fit's curvature)."""
     if c is None:
         return {}
-    return {k: {"value": v, "uncertainty": c.uncertainty.get(k, 0.0 if k not in c.uncertainty else None),
-                "at_bound": k in c.at_bound}
-            for k, v in c.params.items()}
+    out = {k: {"value": v, "uncertainty": c.uncertainty.get(k, 0.0 if k not in c.uncertainty else None),
+               "at_bound": k in c.at_bound}
+           for k, v in c.params.items()}
+    if inp is not None and c.name in fx.REGISTRY:
+        for k, extra in fx.get(c.name).report(c.params, c.uncertainty, inp).items():
+            out.setdefault(k, {"at_bound": False}).update(extra)
+    return out
 
 
 def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
@@ -401,7 +408,7 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     best = chosen if chosen is not None else baseline
     cal_d = cal.to_dict() if cal else None
     d = Diagnosis(
-        record=str(rec.path), effect=effect, parameters=_params_out(chosen),
+        record=str(rec.path), effect=effect, parameters=_params_out(chosen, inp),
         mismatch=_mismatch_out(before, chosen),
         fit_before=_fit_summary(baseline), fit_after=_fit_summary(best),
         candidates=[c.summary() for c in fits], reason=reason,

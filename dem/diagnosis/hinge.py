@@ -390,8 +390,8 @@ class HingeSimulator:
             res = self._path(inp, sec, shape, r, s, xc, mu, M_sw, EI_layers)
             pk = float(np.max(res[1]))
             if best is None or pk < best[0]:
-                best = (pk, xc, label, res)
-        pk, xc, label, (eb, P, kap, M, dth, wb, top, N) = best
+                best = (pk, xc, label, res, fac)
+        pk, xc, label, (eb, P, kap, M, dth, wb, top, N), fac = best
         # the test starts (load and crosshead zeroed) with the self weight in place: the steps before
         # the test load reaches zero are the weight's own; after the peak the machine cannot pull,
         # so where the weight alone would carry the crack on (test load < 0) the record reads zero
@@ -427,4 +427,4 @@ class HingeSimulator:
                         crack_height_m=top, crack_x_m=float(xc), valid=True,
                         note=f"hinge at x = {xc * 1e3:.1f} mm ({label})",
                         info={"E_Pa": E, "ft_Pa": ft, "GF_N_per_m": GF, "EI": EI, "softening": shape,
-                              "crack_site": label})
+                              "crack_site": label, "crack_ft_factor": float(fac)})

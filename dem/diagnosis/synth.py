@@ -183,6 +183,9 @@ def generate(folder, batch: Batch, effect: str | None, geometry: str = "seed", s
     elif effect not in (None, "compliance"):
         truth["params"] = {k: v for k, v in effects[effect].items() if isinstance(v, (int, float))}
     raw = sim.simulate(inp)
+    # the tensile strength of the section that cracked (the specimen's own field, its scatter or a
+    # flaw's section): what one specimen's strength_scatter can be checked against
+    truth["crack_ft_Pa"] = float(ft * raw.info.get("crack_ft_factor", 1.0))
     Ctot = C + truth["params"].get("compliance_m_per_N", 0.0) if effect == "compliance" else C
     cur = measure(raw, inp.rate_m_per_s, Ctot)
     if effect is not None:

@@ -109,6 +109,13 @@ class Effect:
         """Parameters taken from the observation (count in the model-selection penalty)."""
         return len(self.fixed(inp, rec))
 
+    def report(self, params: dict[str, Any], uncertainty: dict[str, float], inp: SimInput) -> dict[str, dict]:
+        """Parameters to report beside the fitted ones, or fitted ones whose uncertainty the
+        data's information about them makes larger than the fit's curvature says:
+        {name: {"value", "uncertainty", "derived"?: True, "doc"?}} (merged over the fitted
+        parameters' entries).  ``inp``: the baseline's simulation input.  Default: nothing."""
+        return {}
+
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "enters": self.enters, "doc": self.doc}
 

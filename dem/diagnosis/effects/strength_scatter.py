@@ -55,6 +55,39 @@ class StrengthScatter(Effect):
         z = (moment_ratio * (1.0 + c * zn) - 1.0) / c
         return float(max(0.0, z * z - zn * zn)) if z < zn else 0.0
 
+    def local_factor(self, params) -> float:
+        """The cracked section's strength over the mean ft that the refit's deterministic model
+        gives: 1 + cov·z_n (Blom's expected minimum of the zone's n sections), times the moment
+        ratio for a crack outside the constant-moment zone, floored at 0.2 — as
+        :class:`dem.diagnosis.hinge.HingeSimulator` applies it ("expected" mode)."""
+        from ..hinge import expected_min_normal
+        zn = expected_min_normal(max(1.0, float(params.get("n_sections", 1.0))))
+        f = 1.0 + float(params.get("cov", 0.0)) * zn
+        return max(f * min(1.0, float(params.get("moment_ratio", 1.0))), 0.2)
+
+    def report(self, params, uncertainty, inp):
+        """What one specimen tells: the strength of the section that cracked,
+        ``weakest_section_ft_Pa`` = ft·:meth:`local_factor` (its uncertainty from cov's fit), and
+        cov itself with the uncertainty of the weakest link: the cracked section is the smallest
+        of n, whose standard score scatters by σ_n about its mean z_n (:func:`min_normal_sd`), so
+        the same weak section is cov·z_n for any cov of a relative spread σ_n/|z_n| (about 90 %
+        for the 3 sections of a 150 mm load span) — added in quadrature to the fit's."""
+        from ..hinge import expected_min_normal
+        n = max(1.0, float(params.get("n_sections", 1.0)))
+        zn = float(expected_min_normal(n))
+        cov = float(params.get("cov", 0.0))
+        ft = float(inp.material["ft_Pa"])
+        s_fit = float(uncertainty.get("cov") or 0.0)
+        m = min(1.0, float(params.get("moment_ratio", 1.0)))
+        out = {"weakest_section_ft_Pa": {"value": ft * self.local_factor(params), "uncertainty": ft * m * abs(zn) * s_fit,
+                                         "derived": True,
+                                         "doc": "tensile strength of the section that cracked (ft·(1 + cov·z_n))"}}
+        if n > 1.0 and zn < 0.0:
+            s_link = cov * min_normal_sd(n) / abs(zn)
+            out["cov"] = {"value": cov, "uncertainty": math.hypot(s_fit, s_link),
+                          "doc": "from one specimen's weakest section: loosely determined (weakest-link spread)"}
+        return out
+
     def params(self, inp, rec):
         return [Param("cov", 0.0, self.COV_MAX, 0.1, "-", doc="coefficient of variation of the tensile strength")]
 
@@ -76,3 +109,18 @@ class StrengthScatter(Effect):
         p = {"corr_length_m": self.CORR_LENGTH_M, "mode": "expected", "x_m": 0.0}
         p.update(params)
         return inp.with_effect(self.name, p)
+
+
+def min_normal_sd(n: float) -> float:
+    """Standard deviation of the smallest of n independent standard normals (n ≥ 1, real n
+    allowed): the order statistic's density n·φ(z)·(1 − Φ(z))^(n−1), integrated on a grid."""
+    import numpy as np
+    from scipy.integrate import trapezoid
+    from scipy.special import ndtr
+
+    n = max(1.0, float(n))
+    z = np.linspace(-9.0, 9.0, 20001)
+    pdf = n * np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi) * (1.0 - ndtr(z)) ** (n - 1.0)
+    w = pdf / trapezoid(pdf, z)
+    mu = float(trapezoid(w * z, z))
+    return float(math.sqrt(max(trapezoid(w * (z - mu) ** 2, z), 0.0)))

@@ -51,6 +51,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the lab's normal machine compliance when known (default: from the references, else 0)")
     p.add_argument("--plot", metavar="PNG", help="write the overlay figure")
     p.add_argument("--out", metavar="JSON", help="also write the JSON result to this file")
+    p.add_argument("--h5", metavar="H5", help="also write the 'diagnosis' HDF5 stage file (answer, curves, "
+                                               "candidate table, input hashes)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -62,10 +64,78 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add the ``diagnose`` subcommand to an argparse subparsers object."""
+    """Add the ``diagnose`` and ``diagnose-summary`` subcommands to an argparse subparsers object."""
     p = subparsers.add_parser("diagnose", help="name the missing physics when record and simulation differ",
                               description=DESCRIPTION)
+    s = subparsers.add_parser("diagnose-summary", help="one table over many diagnosis answers (JSON or HDF5)",
+                              description=SUMMARY_DESCRIPTION)
+    build_summary_parser(s)
     return build_parser(p)
+
+
+SUMMARY_DESCRIPTION = """\
+One row per diagnosis answer (the JSON of `python -m dem diagnose --out`, or its --h5 stage file):
+record, effect, what it is not told apart from, fitted parameters with uncertainty (lab units),
+references used, regimes flagged before and after, RMSE and peak error before and after, reason.
+Prints a table; --csv / --md write it; --json prints the rows.
+
+  python -m dem diagnose-summary results/diagnosis/*.json --csv summary.csv
+"""
+
+
+def build_summary_parser(p: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
+    p = p or argparse.ArgumentParser(prog="python -m dem diagnose-summary", description=SUMMARY_DESCRIPTION)
+    p.add_argument("answers", metavar="ANSWER", nargs="+", help="diagnosis .json or .h5 files")
+    p.add_argument("--csv", metavar="CSV", help="write the table as CSV (every column, the reason too)")
+    p.add_argument("--md", metavar="MD", help="write the table as Markdown (without the reason)")
+    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.set_defaults(func=summary_handler)
+    return p
+
+
+def load_answer(path: str) -> dict:
+    """A diagnosis answer from its JSON or its 'diagnosis' HDF5 stage file; ValueError naming
+    the file when it is neither."""
+    from dem.diagnosis.report import read_h5
+    if not os.path.isfile(path):
+        raise _Bad(f"{path}: no such file")
+    if path.endswith((".h5", ".hdf5")):
+        try:
+            return read_h5(path)
+        except (OSError, RuntimeError, KeyError) as e:
+            raise _Bad(f"{path}: not a diagnosis stage file ({e})") from None
+    try:
+        with open(path, encoding="utf-8") as fh:
+            d = json.load(fh)
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise _Bad(f"{path}: not JSON ({e})") from None
+    need = ("record", "effect", "fit_before", "fit_after", "baseline", "reason")
+    missing = [k for k in need if not isinstance(d, dict) or k not in d]
+    if missing:
+        raise _Bad(f"{path}: not a diagnosis answer (missing key(s) {', '.join(missing)})")
+    return d
+
+
+def summary_handler(args) -> int:
+    from dem.diagnosis.report import SUMMARY_COLUMNS, summary_cell, summary_rows, write_summary
+    try:
+        answers = [load_answer(a) for a in args.answers]
+    except _Bad as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    if args.csv or args.md:
+        write_summary(answers, args.csv, args.md)
+    rows = summary_rows(answers)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    cols = [c for c in SUMMARY_COLUMNS if c not in ("reason", "flagged_after")]
+    table = [[c for c in cols]] + [[summary_cell(c, r[c]) for c in cols] for r in rows]
+    w = [min(max(len(t[i]) for t in table), 60) for i in range(len(cols))]
+    for t in table:
+        print("  ".join(v[:60].ljust(w[i]) for i, v in enumerate(t)).rstrip())
+    return 0
 
 
 def _simulator(name: str):
@@ -79,9 +149,11 @@ def _simulator(name: str):
 
 def _human(d) -> str:
     lines = [f"record   {d.record}", f"effect   {d.effect}   ({d.reason})"]
+    from dem.diagnosis.report import display_param
     for k, v in d.parameters.items():
-        u = v.get("uncertainty")
-        lines.append(f"  {k} = {v['value']:.4g}" + (f" ± {u:.2g}" if u is not None and math.isfinite(u) else ""))
+        name, val, u = display_param(k, float(v["value"]), v.get("uncertainty"))
+        lines.append(f"  {name} = {val:.4g}" + (f" ± {u:.2g}" if u is not None and math.isfinite(u) and u > 0 else "")
+                     + ("  (at the bound of its range)" if v.get("at_bound") else ""))
     ru = getattr(d, "runner_up", None)
     if ru:
         lines.append(f"runner-up {ru['name']}: BIC gap {ru['bic_gap']:.1f}, evidence ratio {ru['evidence_ratio']:.3g}"
@@ -177,6 +249,10 @@ def handler(args) -> int:
     from dem.diagnosis.report import plot_diagnosis, write_json
     if args.plot:
         plot_diagnosis(d, args.plot)
+    if args.h5:
+        from dem.diagnosis.report import write_h5
+        write_h5(d, args.h5, params={"simulator": args.simulator, "budget": args.budget, "effects": cands,
+                                     "machine_compliance_mm_per_kN": args.machine_compliance_mm_per_kN})
     if args.out:
         write_json(d, args.out)
     if args.json:

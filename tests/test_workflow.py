@@ -85,6 +85,12 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     assert dg["effect"] in ("none", "compliance", "roller_friction", "strength_scatter", "flaw", "surface_damage",
                             "rate_effect", "self_weight", "softening", "unexplained")
     assert {"parameters", "mismatch", "fit_before", "fit_after", "candidates"} <= set(dg)
+    # its stage file (the answer with the record's and references' file hashes) and the batch table
+    dattrs = stageio.stage_attrs(res / "diagnosis" / "batch_A_beam3.h5", "diagnosis")
+    assert json.loads(dattrs["diagnosis"])["effect"] == dg["effect"]
+    assert any(k.endswith("batch_A_beam3/curve.csv") for k in dattrs["input_hashes"])
+    summary = (res / "diagnosis" / "summary.csv").read_text().splitlines()
+    assert summary[0].startswith("record,effect,") and any(l.startswith("batch_A_beam3,") for l in summary)
     html = (res / "report" / "report.html").read_text()
     assert "data:image/png;base64," in html and "6.04" in html
     # a second run finds everything up to date and does nothing
@@ -103,3 +109,7 @@ def test_diagnosis_rule_finds_companions_by_name_without_companions_yaml(tmp_pat
     snakemake(tmp_path, "results/diagnosis/batch_A_beam3.json", "--configfile", str(cfg))
     dg = json.loads((tmp_path / "results" / "diagnosis" / "batch_A_beam3.json").read_text())
     assert any("calibrated on 2 reference record(s)" in n for n in dg["notes"])
+    # the stage file's provenance names the references the rule found
+    attrs = stageio.stage_attrs(tmp_path / "results" / "diagnosis" / "batch_A_beam3.h5", "diagnosis")
+    assert sorted(os.path.basename(r) for r in attrs["params"]["references"]) == ["batch_A_ref1", "batch_A_ref2"]
+    assert str(recs / "batch_A_ref1" / "record.yaml") in attrs["input_hashes"]

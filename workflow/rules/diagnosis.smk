@@ -1,6 +1,8 @@
 # Diagnosis (issue 7) of every flexure test record under data/records/ (one folder each, with
 # record.yaml + curve.csv [+ cracks.csv]; globbed when the workflow is parsed): which missing
-# physics explains where record and simulation differ.  results/diagnosis/{record}.json + .png.
+# physics explains where record and simulation differ.  results/diagnosis/{record}.json (the answer)
+# + .png (the overlay) + .h5 (the 'diagnosis' stage file: answer, curves, candidate table, input
+# hashes); results/diagnosis/summary.csv + summary.md: one row per record.
 #
 # config (all optional):
 #   diagnosis:
@@ -47,7 +49,9 @@ def diagnosis_records():
 
 
 def diagnosis_outputs():
-    return expand(f"{RESULTS}/diagnosis/{{record}}.{{ext}}", record=diagnosis_records(), ext=["json", "png"])
+    recs = diagnosis_records()
+    return expand(f"{RESULTS}/diagnosis/{{record}}.{{ext}}", record=recs, ext=["json", "png", "h5"]) + (
+        [f"{RESULTS}/diagnosis/summary.csv", f"{RESULTS}/diagnosis/summary.md"] if recs else [])
 
 
 def _diagnosis_record_files(wc):
@@ -69,8 +73,9 @@ rule diagnosis:
     output:
         json=f"{RESULTS}/diagnosis/{{record}}.json",
         png=report(f"{RESULTS}/diagnosis/{{record}}.png", category="Diagnosis"),
+        h5=f"{RESULTS}/diagnosis/{{record}}.h5",
     wildcard_constraints:
-        record=r"[^/]+",
+        record=r"(?!summary$)[^/]+",
     params:
         record_dir=lambda wc: os.path.join(DIAG_RECORDS, wc.record),
         references=lambda wc: [os.path.join(DIAG_RECORDS, n) for n in diagnosis_references(wc.record)],
@@ -87,3 +92,18 @@ rule diagnosis:
         f"{RESULTS}/logs/diagnosis_{{record}}.log",
     script:
         "../scripts/run_diagnosis.py"
+
+
+rule diagnosis_summary:
+    """One row per record: effect, what it is not told apart from, parameters (lab units),
+    references, flagged regimes before/after, RMSE and peak error before/after, reason."""
+    input:
+        answers=lambda wc: expand(f"{RESULTS}/diagnosis/{{record}}.json", record=diagnosis_records()),
+        code=package_code("dem/diagnosis", ["report.py"]),
+    output:
+        csv=f"{RESULTS}/diagnosis/summary.csv",
+        md=report(f"{RESULTS}/diagnosis/summary.md", category="Diagnosis"),
+    log:
+        f"{RESULTS}/logs/diagnosis_summary.log",
+    script:
+        "../scripts/diagnosis_summary.py"

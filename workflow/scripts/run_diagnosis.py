@@ -22,7 +22,7 @@ def make_simulator(name):
 
 try:
     from dem.diagnosis.core import diagnose
-    from dem.diagnosis.report import plot_diagnosis, write_json
+    from dem.diagnosis.report import plot_diagnosis, write_h5, write_json
 
     sim = make_simulator(p.simulator)
     d = diagnose(p.record_dir, sim, references=list(p.references), budget=int(p.budget),
@@ -31,6 +31,8 @@ except ValueError as exc:  # RecordError and bad settings: one line, nothing wri
     log.error("diagnosis of %s failed: %s", p.record_dir, exc)
     sys.exit(2)
 plot_diagnosis(d, sm.output.png)
+write_h5(d, sm.output.h5, params={"simulator": p.simulator, "budget": int(p.budget),
+                                  "effects": list(p.effects) if p.effects else None})
 write_json(d, sm.output.json)  # last: the JSON's presence means the stage is complete
 log.info("diagnosis %s (%s): effect %s, rmse %.0f N -> %.0f N, %d simulator calls", sm.wildcards.record,
          p.simulator, d.effect, d.fit_before["rmse_N"], d.fit_after["rmse_N"], d.simulator_calls)

@@ -1,0 +1,19 @@
+"""Snakemake wrapper: the batch table of the diagnosis answers — what ``python -m dem
+diagnose-summary results/diagnosis/*.json --csv CSV --md MD`` does (dem.diagnosis.report)."""
+import json
+import sys
+
+sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+import _log  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = _log.setup(sm)
+
+from dem.diagnosis.report import write_summary  # noqa: E402
+
+answers = []
+for path in sm.input.answers:
+    with open(path, encoding="utf-8") as fh:
+        answers.append(json.load(fh))
+write_summary(answers, sm.output.csv, sm.output.md)
+log.info("diagnosis summary: %d records -> %s", len(answers), sm.output.csv)

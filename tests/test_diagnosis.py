@@ -352,14 +352,27 @@ def test_diagnose_tests_the_predicted_self_weight_on_a_null_slender_beam(tmp_pat
 def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(F):
     """When no candidate removes every flag, the best significant one that removes at least
     PARTLY_EXPLAINED (80 %) of the mismatch beyond one tolerance, Σ max(0, s − 1)², is named
-    (with the fraction and what is left in the reason); one that removes less leaves the answer
-    unexplained."""
+    (with the fraction and what is left in the reason); one that removes less (but at least
+    HALF_EXPLAINED, 50 %) only when no other significant candidate comes within AMBIGUOUS_BIC_GAP
+    of it (:func:`_dominant_partial`); else unexplained."""
     mm = _mismatches
     before = mm(peak=9.0, pre_peak=8.0, post_peak=3.7)  # excess 64 + 49 + 7.29 = 120.29
     base = _cand("baseline", 0, 0.0, before)
     half = _cand("softening", 2, 600.0, mm(peak=6.0, pre_peak=5.0, post_peak=1.0))  # 25 + 16: 66 % removed
     half.params = {"GF_factor": 0.3}
-    assert F.decide(before, base, [half], None)[0] == "unexplained"
+    eff, chosen, why = F.decide(before, base, [half], None)
+    assert eff == "softening" and "removes 66%" in why and "partial" in why and "left: peak, pre_peak" in why
+    rival = _cand("surface_damage", 2, 596.0, mm(peak=7.0, pre_peak=6.0, post_peak=1.0))  # 4 BIC behind: a tie
+    rival.params = {"thickness_m": 0.02, "damage": 0.7}
+    assert F.decide(before, base, [half, rival], None)[0] == "unexplained"
+    third = _cand("softening", 2, 600.0, mm(peak=7.5, pre_peak=6.5, post_peak=1.0))  # 48 % removed: too little
+    third.params = {"GF_factor": 0.3}
+    assert F.decide(before, base, [third], None)[0] == "unexplained"
+    # with only marginal flags, a candidate that removes half of them is not named (none, the marginal rule)
+    marg = mm(peak=2.6, pre_peak=2.4)
+    m_half = _cand("softening", 2, 8.0, mm(peak=2.1, pre_peak=1.9))
+    m_half.params = {"GF_factor": 0.3}
+    assert F.decide(marg, _cand("baseline", 0, 0.0, marg), [m_half], None)[0] == "none"
     most = _cand("flaw", 2, 400.0, mm(peak=1.0, pre_peak=1.0, post_peak=2.2, peak_displacement=4.1))
     eff, chosen, why = F.decide(before, base, [half, most], None)
     assert eff == "flaw" and chosen is most

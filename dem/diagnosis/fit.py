@@ -42,6 +42,10 @@ strength gain above twice ASTM C78's 5.7 %, an extra compliance above twice the 
 scatter of the normal one); when an effect within the normal variation reproduces the flagged
 mismatch at least as well as any significant one, the answer is ``none`` (the baseline's own
 parameters moved within their normal uncertainty fit: a false alarm is worse than a miss).
+When no candidate explains, the best significant one that removes PARTLY_EXPLAINED = 80 % of the
+mismatch beyond one tolerance is named (a partial explanation, what it leaves said); failing
+that, with a clearly flagged regime, one that removes HALF_EXPLAINED = 50 % and beats every other
+significant candidate by more than AMBIGUOUS_BIC_GAP (:func:`_dominant_partial`).
 ``unexplained`` when none is accepted.  The runner-up (:func:`runner_up`) is reported with the evidence
 ratio exp(ΔBIC/2); below a BIC gap of AMBIGUOUS_BIC_GAP = 6 the answer says the data do not tell
 the two apart.
@@ -550,6 +554,9 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
                               + f" < {FLAG + 1:g} tolerances) and no candidate that resolves one improves "
                                 f"the fit decisively (ΔBIC > {DELTA_BIC_MIN:g}): within the chance of one regime of a normal "
                                 f"specimen reaching {FLAG:g} tolerances")
+    dom = _dominant_partial(before, flagged, cands, aligned)
+    if dom is not None:
+        return dom
     if cands:
         b = max(cands, key=lambda c: c.delta_bic)
         why = (f"best candidate {b.name}: ΔBIC = {b.delta_bic:.1f}, explains flagged regimes: {b.explains}")
@@ -663,6 +670,49 @@ def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit], aligne
         if frac >= PARTLY_EXPLAINED and (best is None or c.delta_bic > best[0].delta_bic):
             best = (c, frac, [m.regime for m in c.mismatch_after if m.flagged])
     return best
+
+
+#: a candidate that removes at least this fraction of a CLEAR mismatch (some regime >= FLAG + 1)
+#: and beats every other significant candidate by more than AMBIGUOUS_BIC_GAP is named, as a
+#: partial explanation, rather than ``unexplained`` (see :func:`_dominant_partial`)
+HALF_EXPLAINED = 0.5
+
+
+def _dominant_partial(before: list[Mismatch], flagged: list[Mismatch], cands: list[CandidateFit],
+                      aligned: Aligned | None):
+    """The last resort before ``unexplained``: a significant candidate that removes at least
+    HALF_EXPLAINED of the mismatch beyond one tolerance (:func:`_excess`, new regimes included)
+    of a record with a clearly flagged regime (>= FLAG + 1), brings one such regime within
+    tolerance (below FLAG), and that no other significant
+    candidate comes within AMBIGUOUS_BIC_GAP of, helps — ``unexplained`` is for a record no
+    candidate helps.  What it leaves is said: its form differs from the record's there, or a
+    second effect is present.  Records with only marginal flags never get here with an effect
+    (the marginal-flags rule of :func:`decide` answers ``none`` first).  None otherwise."""
+    if not any(m.severity >= FLAG + 1.0 for m in flagged):
+        return None
+    e0 = _excess(before)
+    if e0 <= 0.0:
+        return None
+    sig = [c for c in cands if c.delta_bic > DELTA_BIC_MIN and c.mismatch_after and "not significant" not in c.note
+           and fx.get(c.name).significant(c.params, aligned)[0]]
+    if not sig:
+        return None
+    sig.sort(key=lambda c: -c.delta_bic)
+    c = sig[0]
+    if len(sig) > 1 and c.delta_bic - sig[1].delta_bic <= AMBIGUOUS_BIC_GAP:
+        return None
+    frac = 1.0 - _excess(c.mismatch_after) / e0
+    after = {m.regime: m.severity for m in c.mismatch_after}
+    if frac < HALF_EXPLAINED or not any(after.get(m.regime, 0.0) < FLAG for m in flagged if m.severity >= FLAG + 1.0):
+        return None  # (and it must bring a clearly flagged regime within tolerance: easing every flag explains none)
+    left = [m.regime for m in c.mismatch_after if m.flagged]
+    c.note = (c.note + "; " if c.note else "") + f"explains {frac:.0%} of the mismatch (partial)"
+    rival = (f"; the next candidate, {sig[1].name}, scores {c.delta_bic - sig[1].delta_bic:.1f} worse in BIC"
+             if len(sig) > 1 else "")
+    return c.name, c, (f"no candidate removes every flag or {PARTLY_EXPLAINED:.0%} of the mismatch, but {c.name} "
+                       f"removes {frac:.0%} of it beyond one tolerance (ΔBIC = {c.delta_bic:.1f}){rival}; left: "
+                       f"{', '.join(left) or 'nothing flagged'} — a partial explanation: its form differs from "
+                       f"the record's there, or a second effect is present")
 
 
 def _known_load_instead(part, flagged: list[Mismatch], cands: list[CandidateFit], aligned: Aligned | None):

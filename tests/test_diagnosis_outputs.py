@@ -69,6 +69,18 @@ def test_h5_write_that_fails_keeps_the_previous_file(answered, tmp_path, monkeyp
     assert [p.name for p in tmp_path.iterdir()] == ["rec.h5"]  # no temp file left
 
 
+def test_h5_takes_a_candidate_that_could_not_be_scored(answered, tmp_path):
+    import copy
+
+    _, _, dg = answered
+    dg2 = copy.copy(dg)
+    dg2.candidates = [dict(c) for c in dg.candidates]
+    dg2.candidates[0].update(delta_bic=None, rmse_N=None, peak_error_percent=None)
+    write_h5(dg2, tmp_path / "x.h5")
+    with h5py.File(tmp_path / "x.h5", "r") as f:
+        assert np.isnan(f["candidates"]["delta_bic"][0]) and np.isfinite(f["candidates"]["delta_bic"][1])
+
+
 def test_summary_rows_lab_units_and_ambiguity():
     base = {"record": "/x/b1", "effect": "flaw", "reason": "r", "ambiguous": True,
             "runner_up": {"name": "strength_scatter", "not_told_apart": ["strength_scatter"]},

@@ -650,6 +650,14 @@ def _excess(ms) -> float:
     return float(sum(max(0.0, m.severity - 1.0) ** 2 for m in ms))
 
 
+def _significant_fits(cands: list[CandidateFit], aligned: Aligned | None) -> list[CandidateFit]:
+    """Candidates that gain decisively (ΔBIC > DELTA_BIC_MIN), were located after the fit, and
+    whose fitted size is beyond the normal variation (:meth:`Effect.significant`, and not marked
+    "not significant" by :func:`decide`)."""
+    return [c for c in cands if c.delta_bic > DELTA_BIC_MIN and c.mismatch_after and "not significant" not in c.note
+            and fx.get(c.name).significant(c.params, aligned)[0]]
+
+
 def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit], aligned: Aligned | None = None):
     """The best-scoring significant candidate (ΔBIC > DELTA_BIC_MIN) that removes at least
     PARTLY_EXPLAINED of the mismatch beyond one tolerance, E = Σ_regimes max(0, severity − 1)²
@@ -661,11 +669,7 @@ def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit], aligne
     if e0 <= 0.0:
         return None
     best = None
-    for c in cands:
-        if c.delta_bic <= DELTA_BIC_MIN or not c.mismatch_after or "not significant" in c.note:
-            continue
-        if not fx.get(c.name).significant(c.params, aligned)[0]:
-            continue
+    for c in _significant_fits(cands, aligned):
         frac = 1.0 - _excess(c.mismatch_after) / e0
         if frac >= PARTLY_EXPLAINED and (best is None or c.delta_bic > best[0].delta_bic):
             best = (c, frac, [m.regime for m in c.mismatch_after if m.flagged])
@@ -693,11 +697,9 @@ def _dominant_partial(before: list[Mismatch], flagged: list[Mismatch], cands: li
     e0 = _excess(before)
     if e0 <= 0.0:
         return None
-    sig = [c for c in cands if c.delta_bic > DELTA_BIC_MIN and c.mismatch_after and "not significant" not in c.note
-           and fx.get(c.name).significant(c.params, aligned)[0]]
+    sig = sorted(_significant_fits(cands, aligned), key=lambda c: -c.delta_bic)
     if not sig:
         return None
-    sig.sort(key=lambda c: -c.delta_bic)
     c = sig[0]
     if len(sig) > 1 and c.delta_bic - sig[1].delta_bic <= AMBIGUOUS_BIC_GAP:
         return None

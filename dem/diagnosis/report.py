@@ -109,13 +109,18 @@ def _curve_group(f, name: str, curve) -> None:
     g.attrs["valid"] = bool(getattr(curve, "valid", True))
 
 
+def _num(v) -> float:
+    """A JSON number as a float; None (not computed) as NaN."""
+    return float("nan") if v is None else float(v)
+
+
 def _mismatch_table(rows: list[dict]) -> np.ndarray:
-    dt = np.dtype([("regime", h5_str()), ("severity", "f8"), ("value", "f8"), ("unit", h5_str()), ("flagged", "?")])
-    return np.array([(m["regime"], float(m["severity"]), float(m.get("value", float("nan"))), m.get("unit", ""),
+    dt = np.dtype([("regime", _h5_str()), ("severity", "f8"), ("value", "f8"), ("unit", _h5_str()), ("flagged", "?")])
+    return np.array([(m["regime"], _num(m["severity"]), _num(m.get("value")), m.get("unit", ""),
                       bool(m.get("flagged", False))) for m in rows], dtype=dt)
 
 
-def h5_str():
+def _h5_str():
     import h5py
     return h5py.string_dtype("utf-8")
 
@@ -162,10 +167,10 @@ def write_h5(diag, path: str | os.PathLike, params: dict | None = None) -> Path:
             _curve_group(f, "baseline", diag._base_curve)
         if getattr(diag, "_best_curve", None) is not None:
             _curve_group(f, "improved", diag._best_curve)
-        dt = np.dtype([("name", h5_str()), ("delta_bic", "f8"), ("explains", "?"), ("k", "i4"),
+        dt = np.dtype([("name", _h5_str()), ("delta_bic", "f8"), ("explains", "?"), ("k", "i4"),
                        ("rmse_N", "f8"), ("peak_error_percent", "f8")])
-        f["candidates"] = np.array([(c["name"], float(c["delta_bic"]), bool(c["explains_mismatch"]), int(c["k"]),
-                                     float(c["rmse_N"]), float(c["peak_error_percent"])) for c in d["candidates"]],
+        f["candidates"] = np.array([(c["name"], _num(c["delta_bic"]), bool(c["explains_mismatch"]), int(c["k"]),
+                                     _num(c["rmse_N"]), _num(c["peak_error_percent"])) for c in d["candidates"]],
                                    dtype=dt)
         f["mismatch_before"] = _mismatch_table(d["baseline"]["regimes"])
         f["mismatch_after"] = _mismatch_table(d["mismatch_after"])

@@ -113,3 +113,16 @@ def test_diagnosis_rule_finds_companions_by_name_without_companions_yaml(tmp_pat
     attrs = stageio.stage_attrs(tmp_path / "results" / "diagnosis" / "batch_A_beam3.h5", "diagnosis")
     assert sorted(os.path.basename(r) for r in attrs["params"]["references"]) == ["batch_A_ref1", "batch_A_ref2"]
     assert str(recs / "batch_A_ref1" / "record.yaml") in attrs["input_hashes"]
+
+
+def test_a_record_folder_named_summary_is_refused_by_name(tmp_path):
+    """results/diagnosis/summary.csv is the batch table: a record folder of that name is an error
+    naming the folder, before any rule runs."""
+    recs = tmp_path / "recs"
+    shutil.copytree(REPO / "data" / "records" / "batch_A_beam3", recs / "summary")
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text(f"diagnosis:\n  records_dir: {recs}\n")
+    proc = snakemake(tmp_path, "--dry-run", "--configfile", str(cfg), check=False)
+    assert proc.returncode != 0
+    assert f"{recs / 'summary'}: a record folder may not be named 'summary'" in proc.stdout + proc.stderr
+    assert not (tmp_path / "results").exists()

@@ -44,8 +44,12 @@ def diagnosis_references(name):
 
 def diagnosis_records():
     """Record folders under the records dir (those with a record.yaml), by name."""
-    return sorted(os.path.basename(os.path.dirname(p))
-                  for p in _glob.glob(os.path.join(DIAG_RECORDS, "*", "record.yaml")))
+    names = sorted(os.path.basename(os.path.dirname(p))
+                   for p in _glob.glob(os.path.join(DIAG_RECORDS, "*", "record.yaml")))
+    if "summary" in names:
+        raise ValueError(f"{os.path.join(DIAG_RECORDS, 'summary')}: a record folder may not be named 'summary' "
+                         f"(results/diagnosis/summary.csv is the batch table): rename it")
+    return names
 
 
 def diagnosis_outputs():

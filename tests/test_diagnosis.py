@@ -632,3 +632,26 @@ def test_strength_scatter_reports_the_cracked_section_and_a_weakest_link_cov_unc
     # the hinge applies the same factor to the section it cracks
     c = HingeSimulator().simulate(eff.apply(inp, p))
     assert c.info["crack_ft_factor"] == pytest.approx(eff.local_factor(p))
+
+
+def test_band_slope_deming_is_right_for_noisy_and_for_smooth_finely_sampled_displacements():
+    """The record's stiffness (Deming regression, errors in both channels): with a noisy
+    displacement it is not diluted like least squares; with a smooth, finely sampled one (a fine
+    encoder, an interpolating logger: δ·sxx ≫ spp) the root does not cancel to 0 (it did, and
+    the stiffness error divided by it) but tends to least squares."""
+    from dem.diagnosis.locate import _band_slope
+    rng = np.random.default_rng(3)
+    k_true = 1.0e8  # N/m
+    x = np.linspace(0.0, 2.0e-4, 4000)
+    P = k_true * x + rng.normal(0.0, 30.0, x.size)
+    # smooth displacement, 4000 samples in the band's range: (before, the slope came out as 0)
+    k, se = _band_slope(x + rng.normal(0.0, 1e-16, x.size), P, float(P.max()))
+    assert k == pytest.approx(k_true, rel=0.01) and 0 < se < 0.01 * k_true
+    # noisy displacement (σ_x = 10 µm against the band's 50 µm span): Deming stays unbiased, least
+    # squares is diluted by var(x_true) / (var(x_true) + σ_x²) ≈ 0.68
+    xn = x + rng.normal(0.0, 1e-5, x.size)
+    k_d, _ = _band_slope(xn, P, float(P.max()))
+    sel = (P >= 0.2 * P.max()) & (P <= 0.45 * P.max())
+    k_ols = np.polyfit(xn[sel], P[sel], 1)[0]
+    assert k_d == pytest.approx(k_true, rel=0.05)
+    assert k_ols < 0.8 * k_true

@@ -341,7 +341,13 @@ def _band_slope(x, P, pk, lo=BAND[0], hi=BAND[1]):
         sxx, spp, sxp = float(dx @ dx), float(dp @ dp), float(dx @ dp)
         if sxp > 0:
             dl = (sp_noise / sx_noise) ** 2
-            k = (spp - dl * sxx + math.sqrt((spp - dl * sxx) ** 2 + 4 * dl * sxp * sxp)) / (2 * sxp)
+            # the root of sxp·k² + (δ·sxx − spp)·k − δ·sxp = 0 in the form that does not cancel:
+            # a smooth, finely sampled displacement channel (a fine encoder, a logger that
+            # interpolates) has δ·sxx ≫ spp, where (spp − δ·sxx + √D)/(2·sxp) loses every digit
+            # (and gave 0); this tends to the least-squares sxp/sxx as δ → ∞
+            a = dl * sxx - spp
+            sq = math.sqrt(a * a + 4 * dl * sxp * sxp)
+            k = 2 * dl * sxp / (sq + a) if a > 0 else (sq - a) / (2 * sxp)
     r = ps - (k * xs + (ps.mean() - k * xs.mean()))
     s2 = float(np.dot(r, r) / max(1, sel.sum() - 2))
     sx = float(np.sum((xs - xs.mean()) ** 2))
@@ -414,9 +420,10 @@ def compare(al: Aligned, sim: SimCurve) -> Comparison:
     met = {
         "rmse_N": float(np.sqrt(np.mean(np.concatenate([r, rpost]) ** 2))),  # load curve: rising grid + post-peak samples
         "peak_error_percent": 100.0 * (pk_m - al.peak_N) / al.peak_N,
-        "stiffness_error_percent": 100.0 * (k_mod - k_rec) / k_rec if np.isfinite(k_rec) and np.isfinite(k_mod) else None,
+        "stiffness_error_percent": (100.0 * (k_mod - k_rec) / k_rec if np.isfinite(k_rec) and k_rec > 0
+                                    and np.isfinite(k_mod) else None),
         "peak_displacement_error_percent": 100.0 * (xs[jm] - al.x_peak_m) / al.x_peak_m if al.x_peak_m > 0 else None,
-        "stiffness_rel_se": sk_rec / k_rec if np.isfinite(k_rec) else None,
+        "stiffness_rel_se": sk_rec / k_rec if np.isfinite(k_rec) and k_rec > 0 else None,
         "record_stiffness_N_per_m": float(k_rec) if np.isfinite(k_rec) else None,
         "model_peak_N": pk_m, "record_peak_N": al.peak_N,
         "model_crack_x_mm": 1e3 * sim.crack_x_m,
@@ -425,7 +432,7 @@ def compare(al: Aligned, sim: SimCurve) -> Comparison:
         P_al = al.deflection_load_N if al.deflection_load_N is not None else al.rec.curve.load_N
         kd_rec, skd = _band_slope(al.deflection_m, P_al, al.peak_N)
         kd_mod, _ = _band_slope(sim.deflection_m, Ps, pk_m)
-        if np.isfinite(kd_rec) and np.isfinite(kd_mod):
+        if np.isfinite(kd_rec) and kd_rec > 0 and np.isfinite(kd_mod):
             met["net_stiffness_error_percent"] = 100.0 * (kd_mod - kd_rec) / kd_rec
             met["net_stiffness_rel_se"] = skd / kd_rec
     chi2 = 0.0

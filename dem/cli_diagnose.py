@@ -95,8 +95,8 @@ def build_summary_parser(p: argparse.ArgumentParser | None = None) -> argparse.A
 
 
 def load_answer(path: str) -> dict:
-    """A diagnosis answer from its JSON or its 'diagnosis' HDF5 stage file; ValueError naming
-    the file when it is neither."""
+    """A diagnosis answer from its JSON or its 'diagnosis' HDF5 stage file; a usage error (exit 2)
+    naming the file when it is neither."""
     from dem.diagnosis.report import read_h5
     if not os.path.isfile(path):
         raise _Bad(f"{path}: no such file")

@@ -12,7 +12,7 @@ import json
 import sys
 import time
 
-from dem import calibration as cb
+from dem import calibration
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("--targets", default="data/seed/material.yaml")
@@ -27,9 +27,9 @@ t0 = time.perf_counter()
 log = None if a.json else (lambda r: print("  run %(run)2d %(test)-11s steps %(steps)6d  %(wall_s)5.1f s" % r,
                                          {k: round(v, 5) if isinstance(v, float) else v for k, v in r.items()
                                           if k in ("ktkn", "tan_phi", "nu", "E", "fc", "ft_split", "error")}, flush=True))
-res = cb.run_stage(a.out, a.targets, seeds=a.seeds, run_kw=dict(threads=a.threads), log=log, platens=a.platens)
+res = calibration.run_stage(a.out, a.targets, seeds=a.seeds, run_kw=dict(threads=a.threads), log=log, platens=a.platens)
 wall = time.perf_counter() - t0
-t = cb.targets_from_yaml(a.targets)
+t = calibration.targets_from_yaml(a.targets)
 sc = res["scatter"]
 out = dict(runs_calibration=res["runs"], runs_uncertainty=sc.get("runs", 0), converged=res["converged"],
            wall_s=wall, achieved=res["achieved"], rel_error=res["rel_error"], targets=t.as_dict(),

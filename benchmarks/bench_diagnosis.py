@@ -2,7 +2,7 @@
 
 For each batch (random concrete) two companion reference beams (100x100x400, span 300) are made
 normal; then for each effect of the library, records with that effect switched on in a RICHER
-model than the diagnosis baseline (dem.diagnosis.synth: Hordijk softening with random constants
+model than the diagnosis baseline (benchmarks.synth: Hordijk softening with random constants
 vs the baseline's bilinear MC2010, random hinge width, every specimen's own random strength field
 — its packing seed — distributed pre-peak microcracking, specimen scatter of E/ft/GF and of the
 lab compliance, seating toe, pre-contact gap, white + AR(1) load noise, a load-cell offset,
@@ -14,7 +14,7 @@ long beams only, half "slender" (span 1.8 m, depth 80 mm: the weight takes 13-15
 peak, at the edge of detection) and half "long" (span 2.4 m: 23-28 %); null records on all four.
 The label is hidden (records written with records.write_record, ids random); diagnose() runs on
 each; printed: the confusion table (true x named) on all records and on the records whose effect
-is larger than three normal tolerances (dem.diagnosis.synth.effect_size: the same specimen
+is larger than three normal tolerances (benchmarks.synth.effect_size: the same specimen
 simulated without the effect), answers declared ambiguous, parameter recovery (true vs
 recovered, within a stated tolerance), fit improvement (RMSE and peak error before -> after),
 false alarms on nulls, time per record.
@@ -23,9 +23,14 @@ false alarms on nulls, time per record.
                                          [--keep DIR]
 
 The --simulator switch takes 'hinge' now; 'dem' when the lead wires the DEM flexure simulator
-(dem.cli_diagnose.SIMULATORS).  The records are always generated with the surrogate.
+(dem.diagnosis.registry.SIMULATORS).  The records are always generated with the surrogate.
 """
 from __future__ import annotations
+
+import pathlib as _pathlib
+import sys as _sys
+
+_sys.path.insert(0, str(_pathlib.Path(__file__).resolve().parents[1]))  # the repository root: benchmarks.synth
 
 import argparse
 import sys
@@ -38,7 +43,7 @@ import numpy as np
 
 from dem.diagnosis import diagnose
 from dem.diagnosis.effects import names
-from dem.diagnosis.synth import generate, make_batch
+from benchmarks.synth import generate, make_batch
 
 #: parameter recovery: (name printed, truth(truth, diagnosis) -> value, recovered(diagnosis) -> value,
 #: tolerance, "rel" | "abs").  Tolerances are stated, not fitted to the results: what a lab engineer
@@ -89,10 +94,10 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--keep", metavar="DIR", help="write the records (and truth.json) here instead of a temp dir")
     a = ap.parse_args(argv)
-    from dem.cli_diagnose import _Bad, _simulator
+    from dem.diagnosis.registry import make_simulator
     try:
-        sim = _simulator(a.simulator)
-    except _Bad as e:
+        sim = make_simulator(a.simulator)
+    except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     effects = names()
@@ -181,7 +186,7 @@ def main(argv=None) -> int:
 
     table(conf, "Confusion table, all records (rows: concealed effect, columns: named effect)")
     table(conf_det, "Confusion table, records whose effect is larger than three normal tolerances "
-                    "(dem.diagnosis.synth.effect_size)")
+                    "(benchmarks.synth.effect_size)")
     n_small = sum(1 for r in rows if not r["detectable"])
     print(f"records with an effect below three tolerances (left out of the second table): {n_small}")
     if ambiguous_hit:

@@ -22,6 +22,11 @@ recovered where named right, and the time per record.
 """
 from __future__ import annotations
 
+import pathlib as _pathlib
+import sys as _sys
+
+_sys.path.insert(0, str(_pathlib.Path(__file__).resolve().parents[1]))  # the repository root: benchmarks.synth
+
 import argparse
 import json
 import math
@@ -37,8 +42,8 @@ from dem.diagnosis.core import diagnose
 from dem.diagnosis.dem_simulator import DemSimulator
 from dem.diagnosis.hinge import HingeSimulator, elastic_compliance
 from dem.diagnosis.simulator import SimInput, measure
-from dem.diagnosis.synth import effect_size
-from dem.records import write_record
+from benchmarks.synth import effect_size
+from dem.lab.records import write_record
 
 DEFAULT_EFFECTS = "compliance,flaw,strength_scatter,surface_damage,roller_friction,softening,none"
 #: concealed effect parameters (drawn uniformly); lengths as fractions of the beam's depth / half span
@@ -212,7 +217,7 @@ def main(argv=None) -> int:
         nn = sum(cf[("none", c)] for c in cols)
         print(f"named right: {ok}/{n};  false alarms on null records: {nn - cf[('none', 'none')]}/{nn};  "
               f"time per record: median {np.median(times[name]):.1f} s, max {np.max(times[name]):.1f} s")
-    print(f"records whose effect is below three normal tolerances (dem.diagnosis.synth.effect_size): "
+    print(f"records whose effect is below three normal tolerances (benchmarks.synth.effect_size): "
           f"{len(small)} {small}")
     if recov:
         print("\nParameters where named right: concealed vs recovered")

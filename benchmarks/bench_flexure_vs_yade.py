@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dem import flexure
-from dem.cpm import CpmParams
-from dem.yade_io import read_spheres
+from dem.experiments import flexure
+from dem.model.cpm import CpmParams
+from dem.geometry.yade_io import read_spheres
 
 PEER = Path(__file__).resolve().parents[2] / "shared" / "peers" / "yade"
 

@@ -2,7 +2,7 @@
 
 Runs benchmarks/yade_prism_export.py (= /work/shared/peers/yade/prism_cpm.py unchanged, plus an
 export of its packing, platen ids, section area and gauge length) for MODE=tension and
-compression when YADE is installed (or reuses --yade-dir), then runs dem.material_tests on the
+compression when YADE is installed (or reuses --yade-dir), then runs dem.experiments.material_tests on the
 same spheres with the same platens, area, gauge length and strain rate, and prints E and the
 peak stress of both codes and the relative difference (goal: within 5 %).
 
@@ -17,9 +17,9 @@ import sys
 
 import numpy as np
 
-from dem import material_tests as mt
-from dem.cpm import CpmParams
-from dem.glued_beam import read_spheres
+from dem.experiments import material_tests
+from dem.model.cpm import CpmParams
+from dem.experiments.glued_beam import read_spheres
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("--yade-dir", default="/tmp/yade_prism_export")
@@ -41,9 +41,9 @@ for mode in ("tension", "compression"):
     feat = json.load(open(os.path.join(a.yade_dir, f"prism_{mode}_features.json")))
     yc = np.loadtxt(os.path.join(a.yade_dir, f"prism_{mode}_curve.csv"), delimiter=",", skiprows=1)
     ye, ys = np.abs(yc[:, 0]), np.abs(yc[:, 1])
-    r = mt.uniaxial_test(pos, rad, CpmParams(), mode, platens=(feat["negIds"], feat["posIds"]), area=feat["area"],
+    r = material_tests.uniaxial_test(pos, rad, CpmParams(), mode, platens=(feat["negIds"], feat["posIds"]), area=feat["area"],
                          gauge_length=feat["originalLength"], rate=0.05 if mode == "tension" else 0.5)
-    yE = mt.fit_slope(ye, ys)
+    yE = material_tests.fit_slope(ye, ys)
     row = dict(n_spheres=int(len(rad)), yade_E_GPa=yE / 1e9, yade_E_script_GPa=feat["result"]["E_GPa"],
                yade_peak_MPa=float(ys.max()) / 1e6, yade_steps=feat["result"]["steps"], yade_wall_s=feat["result"]["run_s"],
                yade_n_bonds=feat["n_bonds"], ours_E_GPa=r.E / 1e9, ours_peak_MPa=r.peak_stress / 1e6,

@@ -21,8 +21,8 @@ import sys
 import time
 
 
-from dem.packing import DEFAULT_SOLID_FRACTION, Box, pack
-from dem.sizes import UniformSizes, graded_from_curve, graded_from_gradation_file
+from dem.geometry.packing import DEFAULT_SOLID_FRACTION, Box, pack
+from dem.geometry.sizes import UniformSizes, graded_from_curve, graded_from_gradation_file
 
 # synthetic combined gradation (mid-band values of ASTM C33 Table 1 fine aggregate and
 # Table 3 size No. 57; 19 mm for No. 57 interpolated between its 25 and 12.5 mm limits)

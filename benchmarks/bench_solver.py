@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from dem.boundary import PrescribedGroup
-from dem.cli_bench import _human, run
-from dem.glued_beam import read_spheres
-from dem.solver import Simulation
+from dem.model.boundary import PrescribedGroup
+from dem.cli.bench import _human, run
+from dem.experiments.glued_beam import read_spheres
+from dem.model.simulation import Simulation
 
 HERE = Path(__file__).resolve().parent
 

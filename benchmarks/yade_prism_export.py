@@ -1,5 +1,5 @@
 # Run /work/shared/peers/yade/prism_cpm.py unchanged (exec in this namespace) and export what the
-# cross-check of dem.material_tests needs, so both codes run the same spheres:
+# cross-check of dem.experiments.material_tests needs, so both codes run the same spheres:
 #   $OUT/prism_packing.spheres   (SpherePack.save: x y z r clumpId, metres)
 #   $OUT/prism_<mode>_features.json  (negIds, posIds, area, originalLength, dt, n_bonds)
 #   $OUT/prism_<mode>_curve.csv  (strain, stress [Pa], as recorded by the script every 20 steps)

@@ -9,7 +9,7 @@ import importlib
 import sys
 
 #: subcommand modules, in the order shown by --help
-COMMANDS = ("dem.cli_pack", "dem.cli_flexure", "dem.cli_material", "dem.cli_bench", "dem.cli_audit", "dem.cli_diagnose")
+COMMANDS = ("dem.cli.pack", "dem.cli.flexure", "dem.cli.material", "dem.cli.bench", "dem.cli.audit", "dem.cli.diagnose")
 
 
 def build_parser() -> argparse.ArgumentParser:

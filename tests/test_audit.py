@@ -1,4 +1,4 @@
-"""dem.audit finds each known inconsistency of the seed's tables, with hand-computed numbers,
+"""dem.lab.audit finds each known inconsistency of the seed's tables, with hand-computed numbers,
 and stays quiet on a consistent synthetic table."""
 import json
 from pathlib import Path
@@ -6,7 +6,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from dem import audit
+from dem.lab import audit
 
 SEED = str(Path(__file__).resolve().parents[1] / "data" / "seed")
 

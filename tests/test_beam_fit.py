@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 
 import stageio
-from dem import beam_fit, flexure
-from dem.cpm import CpmParams
-from dem.packing import Box, pack, size_spec, write_packing
+from dem.calibration import beam_fit
+from dem.experiments import flexure
+from dem.model.cpm import CpmParams
+from dem.geometry.packing import Box, pack, size_spec, write_packing
 
 CFG = dict(span_mm=180, support_diameter_mm=20, nose_diameter_mm=20, max_crosshead_mm=0.3)
 

@@ -53,7 +53,7 @@ def test_find_companions_reproduces_the_shipped_companions_yaml():
 
 
 def test_cli_reference_auto(tmp_path, capsys):
-    from dem.cli_diagnose import build_parser
+    from dem.cli.diagnose import build_parser
 
     p = build_parser()
     beam = _rec(tmp_path, "B_beam1")
@@ -69,7 +69,7 @@ def test_cli_reference_auto_uses_the_named_controls(tmp_path, capsys):
     import json
     import shutil
 
-    from dem.cli_diagnose import build_parser
+    from dem.cli.diagnose import build_parser
 
     for n in ("batch_A_beam3", "batch_A_ref1", "batch_A_ref2"):
         shutil.copytree(ROOT / "data" / "records" / n, tmp_path / n)

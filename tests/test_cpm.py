@@ -1,10 +1,10 @@
-"""The CPM bond law (dem.cpm) against analytic values and a slow plain-Python reference."""
+"""The CPM bond law (dem.model.cpm) against analytic values and a slow plain-Python reference."""
 import math
 
 import numpy as np
 import pytest
 
-from dem.cpm import CpmError, CpmParams, bond_law, damage, residual_strength
+from dem.model.cpm import CpmError, CpmParams, bond_law, damage, residual_strength
 
 P = CpmParams()  # the project's material: E 30 GPa, kT/kN 0.2, tanφ 0.8, c0 3.5 MPa, ε0 1e-4, 30
 

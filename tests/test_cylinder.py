@@ -2,7 +2,21 @@
 import numpy as np
 import pytest
 
-from dem.cylinder import Cylinder, cylinder_forces
+from types import SimpleNamespace
+
+from dem.kernels.roller import _cylinder_forces
+
+
+def Cylinder(x, z, radius, kn, kt, mu, vx=0.0, vz=0.0, spin=0.0):
+    """One rigid cylinder (axis along y), SI: the row of the solver's cylinder table, by name."""
+    return SimpleNamespace(x=x, z=z, radius=radius, kn=kn, kt=kt, mu=mu, vx=vx, vz=vz, spin=spin)
+
+
+def cylinder_forces(cyl, pos, vel, angvel, radii, cand, shear, force, torque, dt):
+    """The kernel for one cylinder: adds its forces into ``force``/``torque``, returns (Fx, Fz, Ty, n)."""
+    return _cylinder_forces(pos, vel, angvel, radii, cand, float(cyl.x), float(cyl.z), float(cyl.radius),
+                            float(cyl.vx), float(cyl.vz), float(cyl.spin), float(cyl.kn), float(cyl.kt),
+                            float(cyl.mu), float(dt), shear, force, torque)
 
 
 def _reference(cyl, p, v, w, r, s, dt):
@@ -106,8 +120,8 @@ def _block(seed=5):
 def _python_loop_reference(pos, rad, tab, kinds, inertia, cands, tr, vr, n_steps):
     """The pre-compiled way (flexure before): Python calls _all_cylinders, updates the cylinders
     and runs one solver step at a time, with the forces passed as external forces."""
-    from dem.cylinder import _all_cylinders
-    from dem.solver import Simulation
+    from dem.kernels.roller import _all_cylinders
+    from dem.model.simulation import Simulation
     sim = Simulation(pos, rad, threads=1)
     cyl = tab.copy()
     ptr = np.concatenate([[0], np.cumsum([len(c) for c in cands])]).astype(np.int64)
@@ -132,8 +146,8 @@ def _python_loop_reference(pos, rad, tab, kinds, inertia, cands, tr, vr, n_steps
 
 
 def test_compiled_cylinders_equal_the_python_stepping_loop_bit_for_bit():
-    from dem.cylinder import CYL_FIXED_FREE, CYL_FIXED_LOCKED, CYL_PRESCRIBED
-    from dem.solver import Simulation
+    from dem.kernels.roller import CYL_FIXED_FREE, CYL_FIXED_LOCKED, CYL_PRESCRIBED
+    from dem.model.simulation import Simulation
     pos, rad = _block()
     R = 0.01
     def axis_z(x, top, gap):  # axis height where the cylinder at x is ``gap`` off the nearest sphere
@@ -175,7 +189,7 @@ def test_compiled_cylinders_equal_the_python_stepping_loop_bit_for_bit():
 
 
 def test_set_cylinders_rejects_bad_tables():
-    from dem.solver import Simulation, SolverError
+    from dem.model.simulation import Simulation, SolverError
     pos, rad = _block()
     sim = Simulation(pos, rad, threads=1)
     row = [0.0, -0.02, 0.01, 0, 0, 0, 1e9, 2e8, 0.5]

@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from dem.diagnosis import effects as fx
+from dem.diagnosis import effects
 from dem.diagnosis.dem_simulator import (DemSimulator, DemSimulatorError, _k_of_damage, bond_fields,
                                          cpm_params_for, gaussian_random_field, load_calibration)
 from dem.diagnosis.hinge import elastic_compliance, rate_factors
 from dem.diagnosis.simulator import Simulator, SimInput
-from dem.glued_beam import elastic_slope
+from dem.experiments.glued_beam import elastic_slope
 
 MAT = {"E_Pa": 30e9, "nu": 0.2, "ft_Pa": 2.86e6, "GF_N_per_m": 130.0, "density_kg_m3": 2400.0}
 # a 200 x 50 x 50 mm beam, 150 mm span, 50 mm load span (third points)
@@ -31,7 +31,7 @@ def plain10(sim10):
 def test_protocol_and_supports():
     s = DemSimulator(radius_mm=5.0)
     assert isinstance(s, Simulator) and s.name == "dem" and s.cost > 0
-    for name in fx.names():
+    for name in effects.names():
         assert s.supports(name), name
     assert not s.supports("corrosion")
     with pytest.raises(DemSimulatorError, match="radius_mm"):
@@ -107,7 +107,7 @@ def test_surface_damage_softens_the_beam(sim10, plain10):
 
 def test_unit_bond_factors_reproduce_the_plain_run(sim10):
     """run_flexure with a bond_setup that sets every factor to exactly 1 gives the same bits."""
-    from dem.flexure import run_flexure
+    from dem.experiments.flexure import run_flexure
     pk = sim10.packing(INP)
     p, _ = cpm_params_for(INP, sim10.cal)
     cfg = sim10.flexure_config(INP, p)
@@ -201,7 +201,7 @@ def test_packing_disk_cache(tmp_path):
 
 
 def test_flexure_support_friction_is_checked():
-    from dem.flexure import FlexureConfig, FlexureError
+    from dem.experiments.flexure import FlexureConfig, FlexureError
     with pytest.raises(FlexureError, match="support_friction"):
         FlexureConfig(support_friction=[0.3])
     with pytest.raises(FlexureError, match="support_friction"):

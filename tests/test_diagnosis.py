@@ -1,5 +1,5 @@
 """dem.diagnosis end to end: locate on a pure compliance change, diagnose concealed surrogate
-records (richer generator than the baseline: dem.diagnosis.synth), a null record, the CLI."""
+records (richer generator than the baseline: benchmarks.synth), a null record, the CLI."""
 import json
 import math
 
@@ -11,8 +11,8 @@ from dem.diagnosis.core import baseline_input, calibrate_references
 from dem.diagnosis.fit import Evaluator
 from dem.diagnosis.locate import align, compare, locate
 from dem.diagnosis.simulator import SimInput
-from dem.diagnosis.synth import LAB_COMPLIANCE, generate, make_batch
-from dem.records import load_record
+from benchmarks.synth import LAB_COMPLIANCE, generate, make_batch
+from dem.lab.records import load_record
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +79,7 @@ def test_diagnose_names_concealed_effect(tmp_path, effect, batch, seed, geometry
 
 
 def test_cli_json_and_plot(batch_dir, tmp_path, capsys):
-    from dem.cli_diagnose import main
+    from dem.cli.diagnose import main
     d, b, refs = batch_dir
     generate(d / "n", b, "compliance", "seed", seed=5)
     png = tmp_path / "f.png"
@@ -92,7 +92,7 @@ def test_cli_json_and_plot(batch_dir, tmp_path, capsys):
 
 
 def test_cli_malformed_record_exit_2_names_file(batch_dir, tmp_path, capsys):
-    from dem.cli_diagnose import main
+    from dem.cli.diagnose import main
     d, b, refs = batch_dir
     generate(tmp_path / "bad", b, None, "seed", seed=1)
     f = tmp_path / "bad" / "curve.csv"
@@ -111,7 +111,7 @@ def test_cli_malformed_record_exit_2_names_file(batch_dir, tmp_path, capsys):
 def test_cli_unknown_simulator_exit_2(batch_dir, capsys):
     # (the DEM simulator is wired now, and a DEM diagnosis is a benchmark-sized run: an unknown
     # name checks the error path)
-    from dem.cli_diagnose import main
+    from dem.cli.diagnose import main
     d, b, refs = batch_dir
     with pytest.raises(SystemExit) as e:
         main([str(refs[0]), "--simulator", "no_such_simulator"])
@@ -283,7 +283,7 @@ def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
     """A slender beam (span 1.8 m, depth 80 mm) whose record states its density: the diagnosis
     names self_weight, and its (zero-parameter) prediction lowers the baseline's peak by exactly
     what statics gives, 2·M_sw/a, M_sw = w/2·(L²/4 − x²) − w·o²/2 at the hinge, w = ρ·g·b·d."""
-    from dem.diagnosis.hinge import G_ACCEL
+    from dem.model.constants import G_STANDARD
     b = make_batch(2)
     for i in range(2):
         generate(tmp_path / f"ref{i}", b, None, "reference", seed=100 + i)
@@ -297,7 +297,7 @@ def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
     sw = next(c for c in d.candidates if c["name"] == "self_weight")
     assert sw["predicted"] is True and sw["k"] == 0
     L, Lt, a = 1.8, 1.9, (1.8 - 0.6) / 2
-    w = rho * G_ACCEL * 0.100 * 0.080
+    w = rho * G_STANDARD * 0.100 * 0.080
     x = d._base_curve.crack_x_m
     M = 0.5 * w * (L * L / 4 - x * x) - 0.5 * w * ((Lt - L) / 2) ** 2
     dP = float(d._base_curve.load_N.max() - d._best_curve.load_N.max())
@@ -444,7 +444,7 @@ def test_without_references_a_lab_compliance_does_not_hide_another_effect(tmp_pa
 def test_cli_reference_list_form_and_a_missing_record(batch_dir, tmp_path, capsys):
     """`--reference A B` (the issue's form) and `--reference A --reference B` give the same list; a
     list that swallowed RECORD_DIR is a clear error (exit 2), not a traceback."""
-    from dem.cli_diagnose import build_parser, main
+    from dem.cli.diagnose import build_parser, main
     d, b, refs = batch_dir
     p = build_parser()
     a1 = p.parse_args(["rec", "--reference", str(refs[0]), str(refs[1])])
@@ -513,7 +513,7 @@ def test_align_envelope_constant_deflection_and_a_short_curve(tmp_path):
     compared: the aligned rising branch matches the record without the cycle); a constant
     deflection channel (an unconnected yoke) is not used; a 12-sample curve aligns without a
     seating-toe estimate instead of raising."""
-    from dem.records import write_record
+    from dem.lab.records import write_record
     generate(tmp_path / "n", make_batch(3), None, "seed", seed=4)
     r = load_record(tmp_path / "n")
     al0 = align(r)
@@ -565,7 +565,7 @@ def test_cli_json_stdout_carries_only_the_json(batch_dir, capfd, monkeypatch):
     import os
 
     import dem.diagnosis.core as core
-    from dem.cli_diagnose import main
+    from dem.cli.diagnose import main
     d, b, refs = batch_dir
     real = core.diagnose
 

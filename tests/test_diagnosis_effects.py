@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from dem.diagnosis import effects as fx
+from dem.diagnosis import effects
 from dem.diagnosis.hinge import (HingeSimulator, expected_min_normal, rate_factors, self_weight_moment,
                                  softening_curve)
 from dem.diagnosis.simulator import SimInput, measure
@@ -74,7 +74,7 @@ def test_mc2010_bilinear_kink():
 def test_compliance_adds_P_over_k_exactly(base):
     C = 2e-8
     m0 = measure(base, 1.5e-6, 0.0)
-    m1 = fx.get("compliance").transform(m0, {"compliance_m_per_N": C})
+    m1 = effects.get("compliance").transform(m0, {"compliance_m_per_N": C})
     # on the rising branch (no snap-back trimming there) the crosshead grows by exactly C·P
     j = int(np.argmax(m0.load_N))
     P1 = m1.load_N[: j]
@@ -92,7 +92,7 @@ def test_self_weight_moment_and_peak_shift(sim, base):
     # with an overhang o the mid-span moment drops by w·o²/2
     assert float(self_weight_moment(beam(), 0.0, 2400.0)) == pytest.approx(w * 0.45**2 / 8 - w * 0.025**2 / 2)
     # the section fails at the same moment: the test load at peak drops by exactly 2·M_sw/a
-    inp_sw = fx.get("self_weight").apply(inp, {"density_kg_m3": 2400.0})
+    inp_sw = effects.get("self_weight").apply(inp, {"density_kg_m3": 2400.0})
     b0, b1 = sim.simulate(inp), sim.simulate(inp_sw)
     dP = 2 * w * 0.45**2 / 8 / inp.shear_span_m
     assert b0.peak_load_N - b1.peak_load_N == pytest.approx(dP, rel=0.02)
@@ -100,7 +100,7 @@ def test_self_weight_moment_and_peak_shift(sim, base):
 
 def test_roller_friction_stiffer_and_stronger(sim, base):
     mu = 0.3
-    c = sim.simulate(fx.get("roller_friction").apply(beam(), {"mu": mu}))
+    c = sim.simulate(effects.get("roller_friction").apply(beam(), {"mu": mu}))
     inp = beam()
     a, L, d = inp.shear_span_m, inp.span_m, inp.depth_m
     I = 0.1 * 0.1**3 / 12
@@ -112,7 +112,7 @@ def test_roller_friction_stiffer_and_stronger(sim, base):
 
 
 def test_surface_damage_softer_and_weaker(sim, base):
-    e = fx.get("surface_damage")
+    e = effects.get("surface_damage")
     c = sim.simulate(e.apply(beam(), {"thickness_m": 0.02, "damage": 0.6}))
     assert k0(c) < k0(base) and k0(c, "deflection_m") < k0(base, "deflection_m")
     assert c.peak_load_N < base.peak_load_N
@@ -121,7 +121,7 @@ def test_surface_damage_softer_and_weaker(sim, base):
 
 
 def test_flaw_sets_the_crack_and_lowers_the_peak(sim, base):
-    e = fx.get("flaw")
+    e = effects.get("flaw")
     c = sim.simulate(e.apply(beam(), {"depth_m": 0.03, "x_m": 0.05}))
     assert c.crack_x_m == pytest.approx(0.05) and c.peak_load_N < base.peak_load_N
     # a shallow flaw near a support (moment 0.3 of the zone's) cannot win: the crack stays central
@@ -132,7 +132,7 @@ def test_flaw_sets_the_crack_and_lowers_the_peak(sim, base):
 def test_strength_scatter_weakest_link(sim, base):
     assert expected_min_normal(1) == 0.0
     assert expected_min_normal(2) == pytest.approx(-1 / math.sqrt(math.pi), rel=0.06)  # exact E[min of 2]
-    e = fx.get("strength_scatter")
+    e = effects.get("strength_scatter")
     c0 = sim.simulate(e.apply(beam(), {"cov": 0.0}))
     assert c0.peak_load_N == pytest.approx(base.peak_load_N, rel=1e-9)
     c = sim.simulate(e.apply(beam(), {"cov": 0.2}))
@@ -161,7 +161,7 @@ def test_rate_effect_mc2010(sim, base):
 
 
 def test_softening_effect_changes_post_peak(sim, base):
-    c = sim.simulate(fx.get("softening").apply(beam(), {"GF_factor": 2.0, "sigma1_ratio": 0.2}))
+    c = sim.simulate(effects.get("softening").apply(beam(), {"GF_factor": 2.0, "sigma1_ratio": 0.2}))
 
     def post_area(cur):
         j = int(np.argmax(cur.load_N))
@@ -172,12 +172,12 @@ def test_softening_effect_changes_post_peak(sim, base):
 
 def test_every_effect_has_bounds_and_kind():
     inp = beam()
-    for name, e in fx.REGISTRY.items():
-        assert e.enters in fx.ENTERS
+    for name, e in effects.REGISTRY.items():
+        assert e.enters in effects.ENTERS
         for p in e.params(inp, None):
             assert p.lo <= p.default <= p.hi
             assert p.from_unit(p.to_unit(p.default)) == pytest.approx(p.default, rel=1e-9, abs=1e-15)
-    assert set(fx.names()) >= {"compliance", "roller_friction", "strength_scatter", "flaw", "surface_damage",
+    assert set(effects.names()) >= {"compliance", "roller_friction", "strength_scatter", "flaw", "surface_damage",
                                "rate_effect", "self_weight", "softening"}
 
 
@@ -194,7 +194,7 @@ def test_hordijk_constants_keep_GF(c):
 def test_self_weight_density_is_the_records():
     """With a density (or a mass) in the record the effect has no fitted parameter."""
     from types import SimpleNamespace as NS
-    e = fx.get("self_weight")
+    e = effects.get("self_weight")
     rec = NS(material=NS(density_kg_m3=2380.0), specimen=NS(mass_kg=None, length_mm=500, width_mm=100, depth_mm=100))
     assert e.params(beam(), rec) == [] and e.fixed(beam(), rec) == {"density_kg_m3": 2380.0}
     rec2 = NS(material=NS(density_kg_m3=None), specimen=NS(mass_kg=12.0, length_mm=500, width_mm=100, depth_mm=100))
@@ -205,7 +205,7 @@ def test_self_weight_density_is_the_records():
 def test_generator_effect_size_compliance_is_springs_in_series(tmp_path):
     """The benchmark's effect size of an extra compliance ΔC: measured initial stiffness
     k' = 1/(1/k + ΔC) (springs in series), the peak load unchanged."""
-    from dem.diagnosis.synth import LAB_COMPLIANCE, generate, make_batch
+    from benchmarks.synth import LAB_COMPLIANCE, generate, make_batch
     t = generate(tmp_path / "r", make_batch(5), "compliance", "seed", seed=3, params={"factor": 2.0})
     es = t["effect_size"]
     assert abs(es["peak_change_percent"]) < 0.5
@@ -224,12 +224,12 @@ def test_generator_effect_size_compliance_is_springs_in_series(tmp_path):
 
 def test_strength_scatter_prior_is_lognormal_about_mc2010():
     """MC2010: fctk,0.05 = 0.7 fctm -> cov = 0.3/1.645 = 0.18; one log-sd (0.5) above it costs 1."""
-    e = fx.get("strength_scatter")
+    e = effects.get("strength_scatter")
     assert e.COV_PRIOR == pytest.approx(0.3 / 1.645, abs=0.003)
     assert e.prior_penalty({"cov": 0.1}) == 0.0 and e.prior_penalty({"cov": e.COV_PRIOR}) == 0.0
     assert e.prior_penalty({"cov": e.COV_PRIOR * math.exp(0.5)}) == pytest.approx(1.0)
     assert e.prior_penalty({"cov": e.COV_PRIOR * math.exp(1.0)}) == pytest.approx(4.0)
-    assert fx.get("flaw").prior_penalty({"depth_m": 0.02}) == 0.0  # flat prior inside the bounds
+    assert effects.get("flaw").prior_penalty({"depth_m": 0.02}) == 0.0  # flat prior inside the bounds
 
 
 def test_self_weight_post_peak_reaches_zero_load_not_truncated(sim):
@@ -241,7 +241,7 @@ def test_self_weight_post_peak_reaches_zero_load_not_truncated(sim):
     is negative, so the load there is exactly 0."""
     inp = beam(length_m=1.2, span_m=1.2, load_span_m=0.4, depth_m=0.1)
     rho = 2400.0
-    inp_sw = fx.get("self_weight").apply(inp, {"density_kg_m3": rho})
+    inp_sw = effects.get("self_weight").apply(inp, {"density_kg_m3": rho})
     b0, b1 = sim.simulate(inp), sim.simulate(inp_sw)
     j1 = int(np.argmax(b1.load_N))
     assert b1.crosshead_m[-1] > 2.0 * b1.crosshead_m[j1]  # the softening branch is there
@@ -260,7 +260,7 @@ def test_strength_scatter_outside_zone_penalty():
     here with scipy.stats from the numbers, 0 inside the zone, huge for a near-zero scatter
     (then the crack's place is a flaw's signature, not scatter's)."""
     from scipy.stats import norm
-    S = fx.get("strength_scatter")
+    S = effects.get("strength_scatter")
     assert S.outside_penalty(0.2, 1.0, 3.0) == 0.0
     zn = norm.ppf(0.625 / 3.25)
     z = (0.7 * (1 + 0.2 * zn) - 1) / 0.2
@@ -284,7 +284,7 @@ def test_strength_scatter_outside_zone_penalty():
 def test_significance_softening_beyond_twice_the_GF_scatter():
     """softening counts only with GF off by more than twice its normal log-scatter 0.3 (fib
     MC2010 eq. 5.1-9): GF_factor outside [e^-0.6, e^0.6] = [0.549, 1.822]."""
-    s = fx.get("softening")
+    s = effects.get("softening")
     lo, hi = math.exp(-0.6), math.exp(0.6)
     assert not s.significant({"GF_factor": lo * 1.01, "sigma1_ratio": 0.4})[0]
     assert s.significant({"GF_factor": lo * 0.99, "sigma1_ratio": 0.2})[0]
@@ -295,7 +295,7 @@ def test_significance_softening_beyond_twice_the_GF_scatter():
 def test_significance_rate_effect_mc2010_dif_beyond_twice_astm_c78_scatter():
     """rate_effect counts only when MC2010's DIF on ft, (ε̇/1e-6 s⁻¹)^0.018, exceeds 1 + 2·5.7 %:
     ε̇ > 1e-6·1.114^(1/0.018) ≈ 4.0e-4 s⁻¹ (a quasi-static test, ~1e-5 s⁻¹, gives 4 %)."""
-    r = fx.get("rate_effect")
+    r = effects.get("rate_effect")
     eps_min = 1e-6 * (1 + 2 * 0.057) ** (1 / 0.018)
     assert eps_min == pytest.approx(4.0e-4, rel=0.03)
     assert not r.significant({"strain_rate_per_s": 1e-5})[0]
@@ -307,7 +307,7 @@ def test_significance_compliance_beyond_twice_the_seating_scatter():
     """An extra compliance counts beyond twice the test-to-test scatter of the normal one
     (max(10 %, the references' scatter) × C0); with no calibrated C0 any positive one does."""
     from types import SimpleNamespace as NS
-    c = fx.get("compliance")
+    c = effects.get("compliance")
     al = NS(normal_compliance_m_per_N=1e-8, compliance_rel_sd=0.0)
     assert not c.significant({"compliance_m_per_N": 1.9e-9}, al)[0]
     assert c.significant({"compliance_m_per_N": 2.1e-9}, al)[0]
@@ -319,7 +319,7 @@ def test_significance_compliance_beyond_twice_the_seating_scatter():
 def test_strength_scatter_cov_bound_is_where_sections_lose_all_strength():
     """cov <= 0.5: a Gaussian strength field with cov 0.5 has Φ(−2) = 2.28 % of its sections at
     zero strength (beyond that it describes a cracked material: a flaw)."""
-    s = fx.get("strength_scatter")
+    s = effects.get("strength_scatter")
     p = s.params(beam(), None)[0]
     assert p.name == "cov" and p.hi == 0.5
     assert 0.5 * (1 + math.erf(-1.0 / p.hi / math.sqrt(2))) == pytest.approx(0.02275, abs=1e-4)
@@ -331,11 +331,11 @@ def test_self_weight_significance_is_its_statics():
     predicted by the record (tested even with no flagged regime)."""
     from types import SimpleNamespace as NS
     from dem.diagnosis.effects.self_weight import SelfWeight
-    from dem.diagnosis.simulator import G_ACCEL
-    e = fx.get("self_weight")
+    from dem.model.constants import G_STANDARD
+    e = effects.get("self_weight")
     # slender: span 1.8 m, load span 0.6 m, 100 x 80 mm, peak 1600 N
     al = NS(span_m=1.8, load_span_m=0.6, width_m=0.1, depth_m=0.08, peak_N=1600.0)
-    w = 2400.0 * G_ACCEL * 0.1 * 0.08
+    w = 2400.0 * G_STANDARD * 0.1 * 0.08
     f = SelfWeight.load_drop_fraction(2400.0, 1.8, 0.6, 0.1, 0.08, 1600.0)
     assert f == pytest.approx(2 * (w * 1.8**2 / 8) / 0.6 / 1600.0, rel=1e-12)
     assert f > 2 * 0.057 and e.significant({"density_kg_m3": 2400.0}, al)[0]
@@ -354,7 +354,7 @@ def test_self_weight_significance_is_its_statics():
 def test_rate_effect_is_predicted_only_beyond_quasi_static_rates():
     """At a lab's quasi-static crosshead rate (~0.002 mm/s) MC2010's gain is a few % (not
     predicted); at 30 mm/s it exceeds twice ASTM C78's scatter and the record predicts it."""
-    r = fx.get("rate_effect")
+    r = effects.get("rate_effect")
     slow, fast = beam(rate_m_per_s=2e-6), beam(rate_m_per_s=30e-3)
     assert not r.predicted(slow, None) and r.predicted(fast, None)
 
@@ -399,8 +399,8 @@ def test_flaw_at_a_support_is_no_flaw_and_no_division_by_zero(tmp_path):
 
     from dem.diagnosis import HingeSimulator
     from dem.diagnosis.simulator import SimInput
-    from dem.diagnosis.synth import generate, make_batch
-    from dem.records import load_record
+    from benchmarks.synth import generate, make_batch
+    from dem.lab.records import load_record
     generate(tmp_path / "r", make_batch(1), None, "seed", seed=1)
     inp = SimInput.from_record(load_record(tmp_path / "r"))
     sim = HingeSimulator()

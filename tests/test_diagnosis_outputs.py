@@ -11,7 +11,7 @@ import stageio
 from dem.diagnosis.core import diagnose
 from dem.diagnosis.hinge import HingeSimulator
 from dem.diagnosis.report import display_param, read_h5, summary_rows, write_h5, write_summary
-from dem.diagnosis.synth import generate, make_batch
+from benchmarks.synth import generate, make_batch
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +103,7 @@ def test_summary_rows_lab_units_and_ambiguity():
 
 
 def test_cli_summary_writes_csv_and_md_and_names_a_bad_file(answered, tmp_path, capsys):
-    from dem.cli_diagnose import main as diag_main
+    from dem.cli.diagnose import main as diag_main
     from dem.__main__ import main
 
     d, refs, dg = answered

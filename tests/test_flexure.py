@@ -6,9 +6,9 @@ import sys
 import numpy as np
 import pytest
 
-from dem import flexure
-from dem.cpm import CpmParams
-from dem.packing import Box, pack, size_spec
+from dem.experiments import flexure
+from dem.model.cpm import CpmParams
+from dem.geometry.packing import Box, pack, size_spec
 
 # a 240 x 60 x 60 mm beam of 10 mm spheres, 180 mm span (= 3 x depth, as ASTM C78)
 BOX = Box(0.24, 0.06, 0.06)
@@ -100,7 +100,7 @@ def test_span_longer_than_beam_is_refused(beam):
 
 
 def test_stage_file_and_cli(tmp_path, beam):
-    from dem.packing import write_packing
+    from dem.geometry.packing import write_packing
 
     pk = tmp_path / "pk.h5"
     write_packing(pk, beam)
@@ -134,11 +134,11 @@ def test_elastic_stiffness_matches_timoshenko_beam_theory(beam, result):
     supports:  delta = (P/2) a (3L^2 - 4a^2) / (24 E I) + (P/2) a / (k G A),
     k = 10(1 + nu)/(12 + 11 nu) (Cowper, rectangle).  Measured 2 % apart (seed 3); tolerance 10 %,
     for a beam only six spheres deep and a prism of a different packing."""
-    from dem import material_tests as mt
-    from dem.glued_beam import elastic_slope
+    from dem.experiments import material_tests
+    from dem.experiments.glued_beam import elastic_slope
 
-    pr = mt.specimen("compression", {"diameter_mm": 10.0}, 3, dims=(0.06, 0.06, 0.12))
-    el = mt.uniaxial_test(pr.positions, pr.radii, CpmParams(), test="elastic")
+    pr = material_tests.specimen("compression", {"diameter_mm": 10.0}, 3, dims=(0.06, 0.06, 0.12))
+    el = material_tests.uniaxial_test(pr.positions, pr.radii, CpmParams(), test="elastic")
     E, nu = el.E, el.nu
     L, b, d = 0.180, 0.06, 0.06
     a = (L - L / 3) / 2

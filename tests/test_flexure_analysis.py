@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from dem.flexure_analysis import check_validity, flexural_strength, locate_main_crack
+from dem.experiments.analysis import check_validity, flexural_strength, locate_main_crack
 
 
 def test_third_point_inside_middle_third_is_PL_over_bd2():

@@ -82,7 +82,7 @@ def warm(tmp_path_factory):
 
 @pytest.mark.slow
 def test_mix_rules_run_and_the_sweep_follows_the_stress_scaling(warm):
-    from dem import whatif
+    from dem.mix import whatif
 
     wd, _, _ = warm
     rows = {r["mix"]: r for r in whatif.read_sweep(wd / "results" / "mixes" / "sweep.h5")["rows"]}
@@ -148,8 +148,9 @@ def warm_graded(tmp_path_factory):
 
 @pytest.mark.slow
 def test_graded_model_a_packing_and_calibration_per_grading(warm_graded):
-    from dem import calibration, whatif
-    from dem.packing import read_packing
+    from dem import calibration
+    from dem.mix import whatif
+    from dem.geometry.packing import read_packing
 
     wd, _, _ = warm_graded
     res = wd / "results"
@@ -213,8 +214,8 @@ def _rules():
                               snakefile=REPO / "Snakefile", workdir=Path(wd))
             for r in wf._workflow.rules:
                 files = [str(f) for f in r.input if isinstance(f, str)]
-                out[r.name] = dict(dem=any(f.endswith(("dem/solver.py", "dem/packing.py")) for f in files),
-                                   solver=any(f.endswith("dem/solver.py") for f in files),
+                out[r.name] = dict(dem=any(f.endswith(("dem/model/simulation.py", "dem/geometry/packing.py")) for f in files),
+                                   solver=any(f.endswith("dem/model/simulation.py") for f in files),
                                    mem_mb=r.resources.get("mem_mb"), cores=r.resources.get("_cores"))
     return out
 

@@ -1,4 +1,4 @@
-"""dem._cells, dem.packing and the `pack` command line, on small containers."""
+"""dem.kernels.cells, dem.geometry.packing and the `pack` command line, on small containers."""
 import argparse
 import json
 import math
@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 from scipy import stats
 
 import stageio
-from dem import _cells
-from dem import cli_pack
-from dem import packing as pk
-from dem.sizes import UniformSizes, graded_from_curve
+from dem.kernels import cells
+import dem.cli.pack
+from dem.geometry import packing
+from dem.geometry.sizes import UniformSizes, graded_from_curve
 
 SIEVES = [20.0, 10.0, 5.0, 2.5]
 PASSING = [100.0, 50.0, 0.0, 0.0]
@@ -33,8 +33,8 @@ def test_pairs_match_naive(n, factor, skin, poly):
     rng = np.random.default_rng(n)
     pos = rng.random((n, 3)) * [2.0, 1.0, 0.5]
     r = rng.uniform(0.01, 0.08, n) if poly else np.full(n, 0.05)
-    got = _cells.neighbour_pairs(pos, r, factor=factor, skin=skin)
-    ref = _cells.neighbour_pairs_naive(pos, r, factor=factor, skin=skin)
+    got = cells.neighbour_pairs(pos, r, factor=factor, skin=skin)
+    ref = cells.neighbour_pairs_naive(pos, r, factor=factor, skin=skin)
     assert got.shape[0] > 0 or n == 2
     np.testing.assert_array_equal(got, ref)
 
@@ -46,30 +46,30 @@ def test_pairs_property(n, seed, factor, spread):
     rng = np.random.default_rng(seed)
     pos = rng.random((n, 3)) * spread
     r = rng.uniform(0.001, 0.2, n)
-    np.testing.assert_array_equal(_cells.neighbour_pairs(pos, r, factor=factor),
-                                  _cells.neighbour_pairs_naive(pos, r, factor=factor))
+    np.testing.assert_array_equal(cells.neighbour_pairs(pos, r, factor=factor),
+                                  cells.neighbour_pairs_naive(pos, r, factor=factor))
 
 
 def test_pairs_points_and_degenerate():
     rng = np.random.default_rng(1)
     pos = rng.random((200, 3))
-    np.testing.assert_array_equal(_cells.neighbour_pairs(pos, None, skin=0.1),
-                                  _cells.neighbour_pairs_naive(pos, None, skin=0.1))
+    np.testing.assert_array_equal(cells.neighbour_pairs(pos, None, skin=0.1),
+                                  cells.neighbour_pairs_naive(pos, None, skin=0.1))
     # all in one spot, and on a line (one-cell-thick grid)
     same = np.zeros((5, 3))
-    assert _cells.neighbour_pairs(same, 0.1).shape == (10, 2)
+    assert cells.neighbour_pairs(same, 0.1).shape == (10, 2)
     line = np.c_[np.linspace(0, 1, 50), np.zeros(50), np.zeros(50)]
-    np.testing.assert_array_equal(_cells.neighbour_pairs(line, 0.011), _cells.neighbour_pairs_naive(line, 0.011))
-    assert _cells.neighbour_pairs(np.zeros((1, 3)), 1.0).shape == (0, 2)
+    np.testing.assert_array_equal(cells.neighbour_pairs(line, 0.011), cells.neighbour_pairs_naive(line, 0.011))
+    assert cells.neighbour_pairs(np.zeros((1, 3)), 1.0).shape == (0, 2)
     with pytest.raises(ValueError, match="positions"):
-        _cells.neighbour_pairs(np.zeros((3, 2)), 1.0)
+        cells.neighbour_pairs(np.zeros((3, 2)), 1.0)
 
 
 # ------------------------------------------------------------------ packing
 @pytest.fixture(scope="module")
 def small_uniform():
-    box = pk.Box(0.12, 0.06, 0.06)
-    return pk.pack(box, UniformSizes(0.010), seed=5, solid_fraction=0.52)
+    box = packing.Box(0.12, 0.06, 0.06)
+    return packing.pack(box, UniformSizes(0.010), seed=5, solid_fraction=0.52)
 
 
 def test_uniform_packing_bounds(small_uniform):
@@ -99,17 +99,17 @@ def test_bond_count_matches_naive(small_uniform):
 
 
 def test_deterministic(small_uniform):
-    q = pk.pack(small_uniform.shape, UniformSizes(0.010), seed=5, solid_fraction=0.52)
+    q = packing.pack(small_uniform.shape, UniformSizes(0.010), seed=5, solid_fraction=0.52)
     np.testing.assert_array_equal(q.positions, small_uniform.positions)
     np.testing.assert_array_equal(q.radii, small_uniform.radii)
-    other = pk.pack(small_uniform.shape, UniformSizes(0.010), seed=6, solid_fraction=0.52)
+    other = packing.pack(small_uniform.shape, UniformSizes(0.010), seed=6, solid_fraction=0.52)
     assert not np.array_equal(other.positions, small_uniform.positions)
 
 
 def test_graded_packing_and_ks():
     g = graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
-    box = pk.Box(0.10, 0.06, 0.06)
-    p = pk.pack(box, g, seed=2, solid_fraction=0.55)
+    box = packing.Box(0.10, 0.06, 0.06)
+    p = packing.pack(box, g, seed=2, solid_fraction=0.55)
     assert naive_overlap(p.positions, p.radii) < 1e-3
     assert np.all(box.contains(p.positions, p.radii, tol=1e-12))
     ks_ref = stats.kstest(2 * p.radii, g.cdf).statistic
@@ -120,8 +120,8 @@ def test_graded_packing_and_ks():
 
 
 def test_cylinder_container():
-    cyl = pk.Cylinder(radius=0.03, height=0.06)
-    p = pk.pack(cyl, UniformSizes(0.010), seed=1, solid_fraction=0.45)
+    cyl = packing.Cylinder(radius=0.03, height=0.06)
+    p = packing.pack(cyl, UniformSizes(0.010), seed=1, solid_fraction=0.45)
     assert naive_overlap(p.positions, p.radii) < 1e-3
     rho = np.hypot(p.positions[:, 0] - 0.03, p.positions[:, 1] - 0.03)
     assert np.all(rho + p.radii <= 0.03 + 1e-12)
@@ -131,18 +131,18 @@ def test_cylinder_container():
 
 def test_above_jamming_removes_spheres():
     # 5 x 5 x 5 diameters of hard walls cannot hold 0.58: spheres are removed, bound still met
-    p = pk.pack(pk.Box(0.05, 0.05, 0.05), UniformSizes(0.010), seed=0, solid_fraction=0.58,
+    p = packing.pack(packing.Box(0.05, 0.05, 0.05), UniformSizes(0.010), seed=0, solid_fraction=0.58,
                 max_steps=3000, max_removed_frac=0.5)
     assert p.metrics["n_removed"] > 0
     assert naive_overlap(p.positions, p.radii) < 1e-3
-    with pytest.raises(pk.PackingError, match="lower the target"):
-        pk.pack(pk.Box(0.05, 0.05, 0.05), UniformSizes(0.010), seed=0, solid_fraction=0.70,
+    with pytest.raises(packing.PackingError, match="lower the target"):
+        packing.pack(packing.Box(0.05, 0.05, 0.05), UniformSizes(0.010), seed=0, solid_fraction=0.70,
                 max_steps=500, max_removed_frac=0.01)
 
 
 def test_explicit_radii():
     r = np.r_[np.full(20, 0.006), np.full(40, 0.004)]
-    p = pk.pack(pk.Box(0.06, 0.06, 0.06), r, seed=3)
+    p = packing.pack(packing.Box(0.06, 0.06, 0.06), r, seed=3)
     np.testing.assert_array_equal(np.sort(p.radii), np.sort(r))
     assert naive_overlap(p.positions, p.radii) < 1e-3
 
@@ -154,26 +154,26 @@ def test_explicit_radii():
     ({"solid_fraction": 0.95}, "solid_fraction"),
 ])
 def test_pack_bad_input(kw, match):
-    args = {"shape": pk.Box(0.1, 0.1, 0.1), "sizes": UniformSizes(0.01), "seed": 0}
+    args = {"shape": packing.Box(0.1, 0.1, 0.1), "sizes": UniformSizes(0.01), "seed": 0}
     args.update({k: v for k, v in kw.items() if k in args})
     extra = {k: v for k, v in kw.items() if k not in args}
-    with pytest.raises(pk.PackingError, match=match):
-        pk.pack(args["shape"], args["sizes"], args["seed"], **extra)
-    with pytest.raises(pk.PackingError, match="width"):
-        pk.Box(0.1, -0.1, 0.1)
+    with pytest.raises(packing.PackingError, match=match):
+        packing.pack(args["shape"], args["sizes"], args["seed"], **extra)
+    with pytest.raises(packing.PackingError, match="width"):
+        packing.Box(0.1, -0.1, 0.1)
 
 
 def test_shape_geometry():
-    b = pk.Box(0.3, 0.2, 0.1, origin=(1.0, 0.0, 0.0))
+    b = packing.Box(0.3, 0.2, 0.1, origin=(1.0, 0.0, 0.0))
     assert b.volume == pytest.approx(0.006)
     pts = np.array([[1.05, 0.1, 0.05], [0.99, 0.1, 0.05]])
     np.testing.assert_allclose(b.wall_distance(pts), [0.05, -0.01])
     assert b.contains(pts, 0.04).tolist() == [True, False]
     assert np.all(b.contains(b.project(pts, 0.04), 0.04, tol=1e-15))
-    assert pk.shape_from_dict(b.to_dict()) == b
-    c = pk.Cylinder(0.05, 0.1)
+    assert packing.shape_from_dict(b.to_dict()) == b
+    c = packing.Cylinder(0.05, 0.1)
     assert c.volume == pytest.approx(math.pi * 0.05 ** 2 * 0.1)
-    assert pk.shape_from_dict(c.to_dict()) == c
+    assert packing.shape_from_dict(c.to_dict()) == c
     q = c.project(np.array([[0.2, 0.05, 0.05]]), 0.01)
     np.testing.assert_allclose(q, [[0.09, 0.05, 0.05]])
 
@@ -191,7 +191,7 @@ def _gradation_file(path):
 def test_run_stage_and_read(tmp_path):
     grad = _gradation_file(tmp_path / "grad.h5")
     out = tmp_path / "pack.h5"
-    p = pk.run_stage(out, {"length_mm": 100, "width_mm": 60, "depth_mm": 60}, {"dmin_mm": 5.0}, seed=4,
+    p = packing.run_stage(out, {"length_mm": 100, "width_mm": 60, "depth_mm": 60}, {"dmin_mm": 5.0}, seed=4,
                      gradation_h5=grad, solid_fraction=0.5)
     attrs = stageio.stage_attrs(out, "packing")
     assert attrs["stage"] == "packing"
@@ -202,7 +202,7 @@ def test_run_stage_and_read(tmp_path):
     assert json.loads(attrs["metrics"])["solid_fraction"] == pytest.approx(attrs["solid_fraction"])
     assert json.loads(attrs["shape"])["length_m"] == pytest.approx(0.1)
     assert attrs["params"]["sizes"]["kind"] == "graded"
-    q = pk.read_packing(out)
+    q = packing.read_packing(out)
     np.testing.assert_array_equal(q.positions, p.positions)
     np.testing.assert_array_equal(q.radii, p.radii)
     assert q.shape == p.shape and q.seed == 4
@@ -212,9 +212,9 @@ def test_run_stage_bad_input_writes_nothing(tmp_path):
     grad = _gradation_file(tmp_path / "grad.h5")
     out = tmp_path / "pack.h5"
     with pytest.raises(ValueError, match="dmin_mm"):
-        pk.run_stage(out, {"length_mm": 100, "width_mm": 60, "depth_mm": 60}, {"dmin_mm": 30.0}, 1, grad)
+        packing.run_stage(out, {"length_mm": 100, "width_mm": 60, "depth_mm": 60}, {"dmin_mm": 30.0}, 1, grad)
     with pytest.raises(ValueError, match="radius_mm"):
-        pk.run_stage(out, {"length_mm": 100, "width_mm": 60, "depth_mm": 60}, {"radius_mm": -2}, 1)
+        packing.run_stage(out, {"length_mm": 100, "width_mm": 60, "depth_mm": 60}, {"radius_mm": -2}, 1)
     assert not out.exists()
     assert list(tmp_path.iterdir()) == [grad]
 
@@ -223,7 +223,7 @@ def test_run_stage_bad_input_writes_nothing(tmp_path):
 def cli(argv):
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="cmd")
-    cli_pack.register(sub)
+    dem.cli.pack.register(sub)
     args = ap.parse_args(["pack"] + argv)
     return args.func(args)
 
@@ -237,7 +237,7 @@ def test_cli_uniform_json_and_yade_export(tmp_path, capsys):
     for k in ("n_spheres", "solid_fraction", "max_overlap_rel", "mean_bonds_per_sphere", "seconds", "ks_distance",
               "mass_fraction_resolved"):
         assert k in d
-    p = pk.read_packing(out)
+    p = packing.read_packing(out)
     assert d["n_spheres"] == p.n and d["max_overlap_rel"] < 1e-3
     # import back from the YADE file: same spheres
     out2 = tmp_path / "y.h5"
@@ -245,7 +245,7 @@ def test_cli_uniform_json_and_yade_export(tmp_path, capsys):
               "--out", str(out2)])
     assert rc == 0
     assert "spheres" in capsys.readouterr().out
-    q = pk.read_packing(out2)
+    q = packing.read_packing(out2)
     np.testing.assert_array_equal(q.positions, p.positions)
     np.testing.assert_array_equal(q.radii, p.radii)
     assert q.metrics["solid_fraction"] == pytest.approx(p.metrics["solid_fraction"])
@@ -259,7 +259,7 @@ def test_cli_graded(tmp_path, capsys):
     assert rc == 0
     text = capsys.readouterr().out
     assert "KS distance" in text and "mass fraction resolved 1.000" in text
-    assert pk.read_packing(out).n > 0
+    assert packing.read_packing(out).n > 0
 
 
 @pytest.mark.parametrize("argv,opt", [

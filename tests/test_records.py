@@ -1,11 +1,11 @@
-"""dem.records: the issue-7 record format (round trip, every malformed case named by file and
+"""dem.lab.records: the issue-7 record format (round trip, every malformed case named by file and
 row/field) and the noise, effective-sample-size and seating-toe helpers on synthetic data with
 known truth."""
 import numpy as np
 import pytest
 import yaml
 
-from dem import records as rec
+from dem.lab import records as rec
 
 SPECIMEN = {"length_mm": 500.0, "width_mm": 100.0, "depth_mm": 100.0, "mass_kg": 11.8}
 SETUP = {"span_mm": 450.0, "load_span_mm": 150.0, "loading": "crosshead", "rate_mm_per_s": 0.002}

@@ -1,4 +1,4 @@
-"""The HTML report (dem.report) built from small real stage files."""
+"""The HTML report (dem.report.html) built from small real stage files."""
 from __future__ import annotations
 
 import base64
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import stageio
-from dem import audit as au
-from dem import packing as pk
+from dem.lab import audit
+from dem.geometry import packing
 from dem import report
-from dem import flexure
+from dem.experiments import flexure
 from gradation.stage import run_combined_stage, run_stage as gradation_stage
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,21 +65,21 @@ def stages(tmp_path_factory):
         gradation_stage(DATA / "aggregates" / f"{name}.csv", t / f"{name}.h5", t / f"{name}.png")
         g[name] = t / f"{name}.h5"
     run_combined_stage([g["fine"], g["coarse"]], [744, 1707], t / "combined.h5", t / "combined.png")
-    box = pk.Box(0.24, 0.06, 0.06)
-    pk.run_stage(t / "pack_seed1.h5", box, {"diameter_mm": 10.0}, seed=1, solid_fraction=0.55)
+    box = packing.Box(0.24, 0.06, 0.06)
+    packing.run_stage(t / "pack_seed1.h5", box, {"diameter_mm": 10.0}, seed=1, solid_fraction=0.55)
     flexure.run_stage(t / "pack_seed1.h5", t / "beam_seed1.h5", config=TINY_FLEX,
                       load_png=t / "beam_seed1.load.png", crack_png=t / "beam_seed1.cracks.png")
     # the same run filed as a prediction of L2 and a fit of L1 (the file name carries the code)
     for new in ("pred_L2_seed1", "fit_L1_seed1"):
         for suf in (".h5", ".load.png", ".cracks.png"):
             shutil.copy(t / f"beam_seed1{suf}", t / f"{new}{suf}")
-    au.write_audit_stage(DATA / "seed", t / "audit.h5")
+    audit.write_audit_stage(DATA / "seed", t / "audit.h5")
     return t
 
 
 def _calibration_file(path: Path) -> Path:
     from dem.calibration import Targets, write_calibration
-    from dem.cpm import CpmParams
+    from dem.model.cpm import CpmParams
 
     tg = Targets()
     ach = dict(E=30.3e9, nu=0.201, fc=25.0e6, ft_split=2.87e6)

@@ -1,4 +1,4 @@
-"""dem.sizes: mass-based sieve curve -> number-based DEM radii."""
+"""dem.geometry.sizes: mass-based sieve curve -> number-based DEM radii."""
 import math
 
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 from scipy import integrate, stats
 
 import stageio
-from dem import sizes as sz
+from dem.geometry import sizes
 
 # a two-interval curve with hand-computable answers: 50 % of the mass in 5-10 mm, 50 % in 10-20 mm
 SIEVES = [20.0, 10.0, 5.0, 2.5]
@@ -14,7 +14,7 @@ PASSING = [100.0, 50.0, 0.0, 0.0]
 
 
 def test_uniform_count_and_radii():
-    u = sz.UniformSizes(0.010)
+    u = sizes.UniformSizes(0.010)
     vol = 0.535 * 0.105 * 0.105
     r = u.sample_radii(vol, 0.58)
     v1 = math.pi / 6 * 0.010 ** 3
@@ -26,17 +26,17 @@ def test_uniform_count_and_radii():
 
 
 def test_uniform_rejects_nonpositive():
-    with pytest.raises(sz.SizeSpecError, match="diameter"):
-        sz.UniformSizes(-0.01)
+    with pytest.raises(sizes.SizeSpecError, match="diameter"):
+        sizes.UniformSizes(-0.01)
 
 
 def test_mass_fractions_and_resolved_fraction():
-    g = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
+    g = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
     np.testing.assert_allclose(g.edges, [0.005, 0.010, 0.020])
     np.testing.assert_allclose(g.mass_fractions, [0.5, 0.5])
     assert g.mass_fraction_resolved == pytest.approx(1.0)
     # cut-off at the geometric mean of 5 and 10 mm: semi-log interpolation gives 25 % passing
-    g2 = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=math.sqrt(50.0))
+    g2 = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=math.sqrt(50.0))
     assert g2.mass_fraction_resolved == pytest.approx(0.75)
     np.testing.assert_allclose(g2.mass_fractions, [0.25 / 0.75, 0.5 / 0.75])
     assert g2.edges[0] == pytest.approx(math.sqrt(50.0) * 1e-3)
@@ -44,7 +44,7 @@ def test_mass_fractions_and_resolved_fraction():
 
 @pytest.mark.parametrize("sampling", ["mass-log", "mass-linear", "loguniform"])
 def test_sample_honours_mass_curve(sampling):
-    g = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0, sampling=sampling)
+    g = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0, sampling=sampling)
     r = g.sample_radii(0.05, 0.6, np.random.default_rng(3))
     d = 2 * r
     v = d ** 3
@@ -56,14 +56,14 @@ def test_sample_honours_mass_curve(sampling):
     # the sample's KS distance to its own target is small, to another q large
     assert g.ks(r) < 0.01
     other = {"mass-log": "loguniform", "mass-linear": "loguniform", "loguniform": "mass-log"}[sampling]
-    g_other = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0, sampling=other)
+    g_other = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0, sampling=other)
     assert g_other.ks(r) > 0.05
 
 
 def test_ks_matches_scipy():
-    g = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
+    g = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
     d = 2 * np.random.default_rng(0).uniform(0.0025, 0.01, 300)
-    assert sz.ks_distance(d, g.cdf) == pytest.approx(stats.kstest(d, g.cdf).statistic, abs=1e-12)
+    assert sizes.ks_distance(d, g.cdf) == pytest.approx(stats.kstest(d, g.cdf).statistic, abs=1e-12)
 
 
 @pytest.mark.parametrize("q", [1.0, 3.0, 4.0, 2.5])
@@ -71,24 +71,24 @@ def test_power_law_mean_volume_and_inverse(q):
     a, b = 4.75, 19.0
     num = integrate.quad(lambda x: x ** (3 - q), a, b)[0]
     den = integrate.quad(lambda x: x ** -q, a, b)[0]
-    assert sz._mean_d3(a, b, q) == pytest.approx(num / den, rel=1e-10)
+    assert sizes._mean_d3(a, b, q) == pytest.approx(num / den, rel=1e-10)
     u = np.linspace(0, 1, 11)
-    np.testing.assert_allclose(sz._power_cdf(sz._power_ppf(u, a, b, q), a, b, q), u, atol=1e-12)
+    np.testing.assert_allclose(sizes._power_cdf(sizes._power_ppf(u, a, b, q), a, b, q), u, atol=1e-12)
     # CDF derivative ∝ d^-q
     x = np.array([5.0, 10.0])
     h = 1e-6
-    dens = (sz._power_cdf(x + h, a, b, q) - sz._power_cdf(x - h, a, b, q)) / (2 * h)
+    dens = (sizes._power_cdf(x + h, a, b, q) - sizes._power_cdf(x - h, a, b, q)) / (2 * h)
     assert dens[1] / dens[0] == pytest.approx(2.0 ** -q, rel=1e-5)
 
 
 def test_expected_count_matches_sample():
-    g = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
+    g = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
     n = g.sample_radii(0.2, 0.6, 1).size
     assert n == pytest.approx(g.expected_count(0.2, 0.6), rel=0.01)
 
 
 def test_deterministic_and_seed_dependent():
-    g = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
+    g = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0)
     a = g.sample_radii(0.01, 0.6, np.random.default_rng(7))
     b = g.sample_radii(0.01, 0.6, np.random.default_rng(7))
     c = g.sample_radii(0.01, 0.6, np.random.default_rng(8))
@@ -98,13 +98,13 @@ def test_deterministic_and_seed_dependent():
 
 
 def test_scale_multiplies_diameters_not_cutoff():
-    g = sz.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0, scale=2.0)
+    g = sizes.graded_from_curve(SIEVES, PASSING, dmin_mm=5.0, scale=2.0)
     np.testing.assert_allclose(g.edges, [0.010, 0.020, 0.040])
     assert g.mass_fraction_resolved == pytest.approx(1.0)
 
 
 def test_top_empty_intervals_dropped():
-    g = sz.graded_from_curve([37.5, 25.0, 10.0, 5.0], [100, 100, 50, 0], dmin_mm=5.0)
+    g = sizes.graded_from_curve([37.5, 25.0, 10.0, 5.0], [100, 100, 50, 0], dmin_mm=5.0)
     np.testing.assert_allclose(g.edges, [0.005, 0.010, 0.025])
 
 
@@ -123,8 +123,8 @@ def test_top_empty_intervals_dropped():
     ({"sampling": "bogus"}, SIEVES, PASSING, "sampling"),
 ])
 def test_bad_curves(kw, sieves, passing, match):
-    with pytest.raises(sz.SizeSpecError, match=match):
-        sz.graded_from_curve(sieves, passing, **kw)
+    with pytest.raises(sizes.SizeSpecError, match=match):
+        sizes.graded_from_curve(sieves, passing, **kw)
 
 
 def test_read_gradation_stage_file(tmp_path):
@@ -134,14 +134,14 @@ def test_read_gradation_stage_file(tmp_path):
         f["percent_passing"] = np.array(PASSING)
         f.attrs["kind"] = "combined"
         f.attrs["name"] = "test mix"
-    g = sz.graded_from_gradation_file(path, dmin_mm=5.0)
+    g = sizes.graded_from_gradation_file(path, dmin_mm=5.0)
     np.testing.assert_allclose(g.mass_fractions, [0.5, 0.5])
-    s, p, name = sz.read_gradation_curve(path)
+    s, p, name = sizes.read_gradation_curve(path)
     assert name == "test mix"
-    with pytest.raises(sz.SizeSpecError, match=str(path)):
-        sz.graded_from_gradation_file(path, dmin_mm=25.0)
+    with pytest.raises(sizes.SizeSpecError, match=str(path)):
+        sizes.graded_from_gradation_file(path, dmin_mm=25.0)
     other = tmp_path / "other.h5"
     with stageio.write_stage(other, "packing") as f:
         f["radii"] = np.ones(2)
     with pytest.raises(stageio.StageFileError, match="expected a 'gradation'"):
-        sz.graded_from_gradation_file(other)
+        sizes.graded_from_gradation_file(other)

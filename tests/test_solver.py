@@ -1,12 +1,12 @@
-"""The DEM solver (dem.solver, dem.boundary) against analytic values and conservation laws."""
+"""The DEM solver (dem.model.simulation, dem.model.boundary) against analytic values and conservation laws."""
 import math
 
 import numpy as np
 import pytest
 
-from dem.boundary import BoundaryError, PrescribedGroup
-from dem.cpm import CpmParams
-from dem.solver import Simulation, SolverError, TimeStepError, pwave_time_step
+from dem.model.boundary import BoundaryError, PrescribedGroup
+from dem.model.cpm import CpmParams
+from dem.model.simulation import Simulation, SolverError, TimeStepError, pwave_time_step
 
 P = CpmParams()
 R = 0.005
@@ -270,9 +270,9 @@ def test_prescribed_group_moves_together_and_ramps():
 
 def test_two_bond_kernel_is_generated_from_the_contact_pass():
     """_bond_pass2 is _contact_pass written for two bonds at a time; it must stay in sync."""
-    import dem.solver as S
-    src = open(S.__file__).read()
-    gen = S._interleaved_source(src)
+    import dem.kernels.integrate as K
+    src = open(K.__file__).read()
+    gen = K._interleaved_source(src)
     i = src.index('@numba.njit(cache=True, parallel=True, error_model="numpy")\ndef _bond_pass2')
     assert src[i:i + len(gen)] == gen
 
@@ -280,7 +280,7 @@ def test_two_bond_kernel_is_generated_from_the_contact_pass():
 def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
     """On a random state with damaged, plastic and compressed bonds, both kernels give the same
     bits in every array they write."""
-    from dem.solver import _bond_pass2, _contact_pass
+    from dem.kernels.integrate import _bond_pass2, _contact_pass
     pos, rad = lattice(5, 4, 3, jitter=0.15 * R, seed=7)
     sim = Simulation(pos, rad, P, threads=1)
     rng = np.random.default_rng(11)
@@ -315,8 +315,8 @@ def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
 def test_contact_whose_spheres_flew_apart_is_dropped_not_fatal():
     """A non-cohesive contact whose spheres separate by more than the skin between two Verlet
     builds (fragments after an unstable failure) is dropped and counted, the run goes on."""
-    from dem.cpm import CpmParams
-    from dem.solver import Simulation
+    from dem.model.cpm import CpmParams
+    from dem.model.simulation import Simulation
 
     r = 0.005
     sim = Simulation([[0.0, 0.0, 0.0], [2 * r + 2e-5, 0.0, 0.0]], r, CpmParams(interaction_radius=1.0), skin=1e-4)

@@ -5,7 +5,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from dem.vtk import write_pvd, write_vtu
+from dem.io.vtk import write_pvd, write_vtu
 
 
 def _decode(el):

@@ -57,7 +57,7 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
         with stageio.read_stage(p, "packing") as f:
             assert f["positions"].shape[1] == 3
             assert f["positions"].shape[0] == f["radii"].shape[0] > 10
-    from dem.flexure import read_result
+    from dem.experiments.flexure import read_result
 
     for model in ("uniform", "graded"):
         fx = read_result(res / "flexure" / f"{model}_seed1.h5")

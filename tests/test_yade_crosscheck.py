@@ -19,9 +19,9 @@ import subprocess
 import numpy as np
 import pytest
 
-from dem.boundary import PrescribedGroup
-from dem.cpm import CpmParams
-from dem.solver import Simulation
+from dem.model.boundary import PrescribedGroup
+from dem.model.cpm import CpmParams
+from dem.model.simulation import Simulation
 
 pytestmark = pytest.mark.yade
 

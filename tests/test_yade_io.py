@@ -1,4 +1,4 @@
-"""dem.yade_io: YADE's SpherePack.save text format."""
+"""dem.geometry.yade_io: YADE's SpherePack.save text format."""
 import json
 import os
 import shutil
@@ -9,9 +9,9 @@ import pytest
 
 from pathlib import Path
 
-from dem import packing as pk
-from dem import yade_io as yio
-from dem.sizes import UniformSizes
+from dem.geometry import packing
+from dem.geometry import yade_io as yio
+from dem.geometry.sizes import UniformSizes
 
 # the peer folder lies beside the checkout (../shared), in CI as here
 PEER = str(Path(__file__).resolve().parents[2] / "shared" / "peers" / "yade" / "results" / "beam_r5mm_packing.spheres")
@@ -58,7 +58,7 @@ def test_round_trip_full_precision(tmp_path, clumps, cell, user):
 
 
 def test_packing_round_trip(tmp_path):
-    p = pk.pack(pk.Box(0.06, 0.05, 0.05), UniformSizes(0.01), seed=1, solid_fraction=0.45)
+    p = packing.pack(packing.Box(0.06, 0.05, 0.05), UniformSizes(0.01), seed=1, solid_fraction=0.45)
     f = tmp_path / "p.spheres"
     yio.export_yade(f, p)
     q = yio.packing_from_yade(f, shape=p.shape)
@@ -92,7 +92,7 @@ def test_outside_given_box_and_clumps(tmp_path):
     f = tmp_path / "o.spheres"
     f.write_text("0.01 0.01 0.01 0.005\n0.2 0.01 0.01 0.005\n")
     with pytest.raises(yio.YadeFormatError, match="sphere 1"):
-        yio.packing_from_yade(f, shape=pk.Box(0.1, 0.1, 0.1))
+        yio.packing_from_yade(f, shape=packing.Box(0.1, 0.1, 0.1))
     f.write_text("0.01 0.01 0.01 0.005 0\n0.03 0.01 0.01 0.005 0\n")
     with pytest.raises(yio.YadeFormatError, match="clump"):
         yio.packing_from_yade(f)
@@ -100,7 +100,7 @@ def test_outside_given_box_and_clumps(tmp_path):
 
 @pytest.mark.skipif(not os.path.exists(PEER), reason="YADE peer results not present")
 def test_peer_packing_import():
-    p = yio.packing_from_yade(PEER, shape=pk.Box(0.535, 0.105, 0.105))
+    p = yio.packing_from_yade(PEER, shape=packing.Box(0.535, 0.105, 0.105))
     assert p.n == 5100
     assert p.metrics["solid_fraction"] == pytest.approx(0.453, abs=5e-4)  # YADE README: 0.453
     # YADE's own run on this packing formed 30,358 cohesive bonds at interaction radius 1.5
@@ -136,10 +136,10 @@ with open(os.environ["RESULT"], "w") as f:
 def test_yade_reads_our_packing(tmp_path):
     """YADE itself loads the exported file: same sphere count, same bonds at interaction
     radius 1.5 (its collider + Ig2 detection factor), same largest overlap."""
-    from dem.sizes import graded_from_curve
+    from dem.geometry.sizes import graded_from_curve
 
     g = graded_from_curve([20.0, 10.0, 5.0], [100.0, 50.0, 0.0], dmin_mm=5.0)
-    p = pk.pack(pk.Box(0.12, 0.06, 0.06), g, seed=3, solid_fraction=0.55)
+    p = packing.pack(packing.Box(0.12, 0.06, 0.06), g, seed=3, solid_fraction=0.55)
     f = tmp_path / "p.spheres"
     yio.export_yade(f, p)
     script = tmp_path / "check.py"

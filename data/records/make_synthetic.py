@@ -3,7 +3,7 @@
     python data/records/make_synthetic.py
 
 1. batch_A_*: one concrete batch made by the diagnosis benchmark's generator
-   (dem.diagnosis.synth: a richer model than the diagnosis baseline, lab-like noise, seating toe,
+   (benchmarks.synth: a richer model than the diagnosis baseline, lab-like noise, seating toe,
    uneven sampling; each specimen its own "packing seed" of strength heterogeneity): two
    companion beams taken as normal (batch_A_ref1, batch_A_ref2, 100x100x400 mm, span 300 mm)
    and four test beams (batch_A_beam1..4) in which a concealed effect may be switched on.  Which
@@ -16,11 +16,16 @@ seating toe s0*(1 - exp(-P/Ps)) in the crosshead; mild pre-peak nonlinearity abo
 peak; peak = 14660 N (L1's reported load); brittle drop after the peak.  Uneven sampling about
 5 Hz; Gaussian noise on load (15 N), crosshead (0.5 um) and deflection (0.3 um).  Fixed seed.
 """
+
+import pathlib as _pathlib
+import sys as _sys
+
+_sys.path.insert(0, str(_pathlib.Path(__file__).resolve().parents[2]))  # the repository root: benchmarks.synth
 from pathlib import Path
 
 import numpy as np
 
-from dem.records import write_record
+from dem.lab.records import write_record
 
 E, NU, L, B, D, LENGTH = 30e3, 0.2, 450.0, 105.0, 105.0, 504.0  # MPa, -, mm
 PMAX, RATE, K_MACHINE, S0, PS = 14660.0, 0.0015, 1.0e5, 0.03, 500.0  # N, mm/s, N/mm, mm, N
@@ -52,7 +57,7 @@ def make_batch_a(root=HERE):
     """Write the batch_A records and companions.yaml; returns {folder: hidden truth}."""
     import yaml
 
-    from dem.diagnosis.synth import generate, make_batch
+    from benchmarks.synth import generate, make_batch
     from stageio import atomic_write_bytes
 
     batch = make_batch(BATCH_A_SEED)

@@ -1,4 +1,4 @@
-"""``diagnose()``: baseline → locate → explain → answer (issue 7)."""
+"""``diagnose()``: baseline → locate → explain → answer."""
 from __future__ import annotations
 
 import json
@@ -11,9 +11,9 @@ from typing import Any, Sequence
 import numpy as np
 from scipy.optimize import minimize
 
-from dem.records import Record, load_record
+from dem.lab.records import Record, load_record
 
-from . import effects as fx
+from . import effects
 from .fit import DELTA_BIC_MIN, CandidateFit, Evaluator, decide, refit, runner_up, score_all
 from .locate import FLAG, TAU_STIFFNESS, Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
@@ -274,8 +274,8 @@ def _params_out(c: CandidateFit | None, inp: SimInput | None = None) -> dict:
     out = {k: {"value": v, "uncertainty": c.uncertainty.get(k, 0.0 if k not in c.uncertainty else None),
                "at_bound": k in c.at_bound}
            for k, v in c.params.items()}
-    if inp is not None and c.name in fx.REGISTRY:
-        for k, extra in fx.get(c.name).report(c.params, c.uncertainty, inp).items():
+    if inp is not None and c.name in effects.REGISTRY:
+        for k, extra in effects.get(c.name).report(c.params, c.uncertainty, inp).items():
             out.setdefault(k, {"at_bound": False}).update(extra)
     return out
 
@@ -336,7 +336,7 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     budget : simulator calls per candidate refit (the Laplace step adds 2k²+1).
     candidates : effect names to try (default: all the simulator supports).
     compliance_m_per_N : the lab's normal compliance when known (overrides the references').
-    Raises dem.records.RecordError for a malformed record.
+    Raises dem.lab.records.RecordError for a malformed record.
     """
     rec = record_dir if isinstance(record_dir, Record) else load_record(record_dir)
     refs = [r if isinstance(r, Record) else load_record(r) for r in references]
@@ -364,12 +364,12 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     before = locate(al, base_cmp)
     baseline = CandidateFit("baseline", "-", {}, {}, 0, ev.calls, float(np.dot(base_cmp.residual, base_cmp.residual)),
                             len(base_cmp.residual), base_cmp.crack_chi2, base_cmp, ev.baseline_curve)
-    names = list(candidates) if candidates is not None else fx.names()
+    names = list(candidates) if candidates is not None else effects.names()
     fits: list[CandidateFit] = []
     skipped = []
     any_flag = any(m.flagged for m in before)
     for name in names:
-        eff = fx.get(name)
+        eff = effects.get(name)
         predicted = eff.predicted(inp, rec)
         if not (any_flag or predicted):
             continue  # nothing flagged: only what the record itself predicts is tested

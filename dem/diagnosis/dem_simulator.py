@@ -1,19 +1,19 @@
 """The DEM behind the diagnosis: :class:`DemSimulator` runs the record's flexure test with the
-project's DEM (:func:`dem.flexure.run_flexure`, YADE's CPM law) and implements the
+project's DEM (:func:`dem.experiments.flexure.run_flexure`, YADE's CPM law) and implements the
 :class:`~dem.diagnosis.simulator.Simulator` protocol like the hinge surrogate does.
 
 What one :meth:`DemSimulator.simulate` does (SI inside):
 
-1. packing: a dense random packing (:func:`dem.packing.pack`) of a box of the specimen's
+1. packing: a dense random packing (:func:`dem.geometry.packing.pack`) of a box of the specimen's
    length × width × depth with uniform spheres of ``radius_mm`` (default 5 mm, the seed paper's
    10 mm spheres), seeded by ``SimInput.seed``; cached in memory per (dims, radius, seed) and, with
-   ``cache_dir``, on disk as packing stage files (:func:`dem.packing.write_packing`);
+   ``cache_dir``, on disk as packing stage files (:func:`dem.geometry.packing.write_packing`);
 2. material: the calibrated CPM parameters (:func:`dem.calibration.read_calibration` of
    ``results/calibration/uniform.h5`` when present, else ``data/calibration_default.json``, the
    same values) mapped by :func:`dem.calibration.scale_params` to the input's E, ν and tensile
    strength: ``ft_Pa`` is the direct tensile strength (what :func:`simulator.material_from_record`
    gives); the splitting strength the calibration was made on is ft,split = ft/αsp with αsp = 1
-   (fib MC2010 eq. 5.1-8, :func:`dem.mixdesign.splitting_from_fct_MPa`); fc/ft,split is kept at the
+   (fib MC2010 eq. 5.1-8, :func:`dem.model.concrete.splitting_from_fct_MPa`); fc/ft,split is kept at the
    calibration's ratio (a flexure test does not load the beam near fc, and a new ratio needs the
    first-order slope only); density from ``density_kg_m3``.  GF is not a CPM input: the
    calibrated ``rel_ductility`` is used unless the material has ``GF_reference_N_per_m`` (the GF
@@ -22,9 +22,9 @@ What one :meth:`DemSimulator.simulate` does (SI inside):
    Then young is scaled (young·ε0, the strengths, kept) so that the beam's *own* packing has the
    target E, measured by a virtual elastic compression of its central prism (see
    ``stiffness_correction``): a beam only a few spheres deep is softer than the calibration prism;
-3. the test: :func:`dem.flexure.run_flexure` with rigid rollers at the record's span and load
+3. the test: :func:`dem.experiments.flexure.run_flexure` with rigid rollers at the record's span and load
    span (nose and support diameter from ``nose_diameter_m``, else 30 mm), pin–roller supports,
-   the quasi-static DEM crosshead speed of :func:`dem.flexure.auto_rate_mm_per_s` (a lab's
+   the quasi-static DEM crosshead speed of :func:`dem.experiments.flexure.auto_rate_mm_per_s` (a lab's
    0.001 mm/s cannot be stepped explicitly; the measurement chain gives the curve the record's
    time axis), up to the record's crosshead range;
 4. effects (``SimInput.effects``, parameters as :mod:`dem.diagnosis.effects` defines them):
@@ -41,7 +41,7 @@ What one :meth:`DemSimulator.simulate` does (SI inside):
      point below ``depth_m`` from the tension face;
    * ``surface_damage`` {thickness_m, damage}: a pre-damaged tension-face layer: the bonds with
      contact points below ``thickness_m`` carry ω = damage from the start
-     (:meth:`dem.solver.Simulation.set_bond_damage`: tensile stiffness (1 − D)·E, compression
+     (:meth:`dem.model.simulation.Simulation.set_bond_damage`: tensile stiffness (1 − D)·E, compression
      intact as in CPM) and an ε0 factor 1/k(D) (k(D) = κ/ε0 at which ω = D) so that their tensile
      strength is (1 − D)·E·ε0 — the effect's "E and ft reduced by (1 − damage)" in tension;
    * ``roller_friction`` {mu}: the roller support no longer rolls: both support spins locked,
@@ -62,7 +62,7 @@ deflection at the load lines (``crosshead="beam"``, default; "noses": the noses'
 also holds the DEM's local indentation of rigid cylinders into 10 mm spheres), the net
 mid-span deflection (yoke), the bottom-face opening over the constant-moment zone, the main
 crack's height over time and its position (from the DEM crack map), ``valid`` = a flexural
-failure (:mod:`dem.flexure_analysis`).
+failure (:mod:`dem.experiments.analysis`).
 
 Cost (measured on this project's 2-core machine while other jobs ran, load average ~4): the
 seed record's 504 × 105 × 105 mm beam with 10 mm spheres is 6,155 spheres, 7,070 steps, 17.8 s on
@@ -110,7 +110,7 @@ def load_calibration(path=None) -> dict:
     "source": str}`` from a calibration stage file (.h5) or the JSON copy (keys cpm_params,
     targets, slopes)."""
     from dem.calibration import Targets, read_calibration
-    from dem.cpm import CpmParams
+    from dem.model.cpm import CpmParams
 
     p = Path(path) if path is not None else default_calibration_path()
     if not p.is_file():
@@ -158,7 +158,7 @@ def cpm_params_for(inp: SimInput, cal: dict):
     """The CPM parameters of ``inp``'s material (and its rate_effect / softening / self_weight),
     from the calibration ``cal`` (see the module docstring).  Returns (CpmParams, notes)."""
     from dem.calibration import Targets, scale_params
-    from dem import mixdesign as mx
+    from dem.model import concrete
 
     from .hinge import nominal_strain_rate, rate_factors
 
@@ -172,7 +172,7 @@ def cpm_params_for(inp: SimInput, cal: dict):
     if not (E > 0 and ft > 0 and math.isfinite(E) and math.isfinite(ft)):
         raise DemSimulatorError(f"DemSimulator: material E_Pa and ft_Pa must be positive, got {E!r}, {ft!r}")
     t0 = cal["targets"]
-    ft_split = mx.splitting_from_fct_MPa(ft / 1e6) * 1e6
+    ft_split = concrete.splitting_from_fct_MPa(ft / 1e6) * 1e6
     tgt = Targets(E=E, nu=nu, fc=t0.fc * ft_split / t0.ft_split, ft_split=ft_split)
     p = scale_params(cal["params"], t0, tgt, cal["slopes"])
     notes = [f"CPM from {Path(cal['source']).name}: young {p.young / 1e9:.3g} GPa, eps0 {p.eps0:.3g}, "
@@ -203,7 +203,7 @@ def cpm_params_for(inp: SimInput, cal: dict):
 def bond_fields(effects: dict, geom: dict, params, seed: int) -> tuple[np.ndarray | None, np.ndarray | None,
                                                                          np.ndarray | None, dict]:
     """Per-bond (eps0_factor, sigma_t_factor, omega) of the strength effects in ``effects`` for the
-    bond geometry ``geom`` (the dict :func:`dem.flexure.run_flexure` passes to ``bond_setup``);
+    bond geometry ``geom`` (the dict :func:`dem.experiments.flexure.run_flexure` passes to ``bond_setup``);
     None where an effect leaves the material as it is.  Also returns counts for the info."""
     n = geom["contact_x_m"].shape[0]
     fe = np.ones(n)
@@ -271,10 +271,10 @@ class DemSimulator:
     calibration : calibration file (.h5 stage file or .json); default :func:`default_calibration_path`.
     cache_dir : folder for packing stage files (None: memory cache only).
     threads : numba threads for the solver (None: the solver's default).
-    flexure : extra :class:`dem.flexure.FlexureConfig` fields (mm units), e.g. ``{"record_every": 10}``.
+    flexure : extra :class:`dem.experiments.flexure.FlexureConfig` fields (mm units), e.g. ``{"record_every": 10}``.
     max_steps : cap on DEM steps per run.
     stiffness_correction : scale young so that the beam's own packing has the target E, measured
-        by a virtual elastic compression (:func:`dem.material_tests.uniaxial_test`, test="elastic")
+        by a virtual elastic compression (:func:`dem.experiments.material_tests.uniaxial_test`, test="elastic")
         along x of the beam's central prism (|x| < depth, the full cross-section, spheres cut from
         the beam's packing): a beam a few spheres deep has a looser surface layer than the
         calibration prism (measured: 200 × 50 × 50 mm, 10 mm spheres, E 0.86–0.91 of the target);
@@ -319,8 +319,8 @@ class DemSimulator:
         return dims + (round(self.radius_mm * 1e3), int(inp.seed))
 
     def packing(self, inp: SimInput):
-        """The (cached) packing of ``inp``'s beam: a :class:`dem.packing.Packing`."""
-        from dem.packing import Box, pack, read_packing, size_spec, write_packing
+        """The (cached) packing of ``inp``'s beam: a :class:`dem.geometry.packing.Packing`."""
+        from dem.geometry.packing import Box, pack, read_packing, size_spec, write_packing
 
         key = self._pack_key(inp)
         if key in self._packs:
@@ -347,7 +347,7 @@ class DemSimulator:
     def e_ratio(self, inp: SimInput, pk) -> float:
         """E/young of the beam's packing (cached): elastic compression along x of its central
         prism |x − x_mid| < depth with the baseline CPM parameters of ``inp``."""
-        from dem import material_tests as mt
+        from dem.experiments import material_tests
 
         p0, _ = cpm_params_for(SimInput(**{**inp.__dict__, "effects": {}}), self.cal)
         key = self._pack_key(inp) + (round(p0.ktkn, 9), round(p0.interaction_radius, 9))
@@ -356,14 +356,14 @@ class DemSimulator:
             xm = 0.5 * (x.min() + x.max())
             half = min(inp.depth_m, 0.45 * inp.length_m)
             sel = np.abs(x - xm) < half
-            el = mt.uniaxial_test(pk.positions[sel], pk.radii[sel], p0, test="elastic", axis=0, threads=self.threads)
+            el = material_tests.uniaxial_test(pk.positions[sel], pk.radii[sel], p0, test="elastic", axis=0, threads=self.threads)
             self._e_ratio[key] = float(el.E) / p0.young
         return self._e_ratio[key]
 
     # ------------------------------------------------------------------ the run
     def flexure_config(self, inp: SimInput, params):
-        """The :class:`dem.flexure.FlexureConfig` of ``inp`` (with its boundary effects)."""
-        from dem.flexure import FlexureConfig, auto_rate_mm_per_s
+        """The :class:`dem.experiments.flexure.FlexureConfig` of ``inp`` (with its boundary effects)."""
+        from dem.experiments.flexure import FlexureConfig, auto_rate_mm_per_s
 
         dn = 30.0 if inp.nose_diameter_m is None else inp.nose_diameter_m * 1e3
         rate = auto_rate_mm_per_s(params)
@@ -390,8 +390,8 @@ class DemSimulator:
         return FlexureConfig(**cfg)
 
     def run(self, inp: SimInput):
-        """The :class:`dem.flexure.FlexureResult` of ``inp`` (and the notes of the mapping)."""
-        from dem.flexure import run_flexure
+        """The :class:`dem.experiments.flexure.FlexureResult` of ``inp`` (and the notes of the mapping)."""
+        from dem.experiments.flexure import run_flexure
 
         unknown = sorted(set(inp.effects) - set(self.EFFECTS))
         if unknown:

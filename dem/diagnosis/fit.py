@@ -8,7 +8,7 @@ and the baseline's model error on the load curve (:func:`curve_sigma`: at least
 CURVE_MODEL_ERROR = 3 % of the peak, more when the references show more) — the baseline is not
 the simulator that made the record, so fits that differ by less than its model error tie and the
 parameter penalty decides; n_eff the smaller AR(1) effective sample size
-(:func:`dem.records.effective_sample_size`) of the record's noise on the grid and of the best
+(:func:`dem.lab.records.effective_sample_size`) of the record's noise on the grid and of the best
 fit's residuals (a smooth model error is not n independent samples); k the fitted parameters
 plus those taken from the observation; χ²_crack = (crack-position distance / (0.1·depth))²;
 plus the effect's prior penalty −2·ln p(θ)/p(mode) where physics gives a prior
@@ -64,9 +64,10 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
-from dem.records import effective_sample_size
+from dem.lab.records import effective_sample_size
 
-from . import effects as fx
+from . import effects
+from .effects.base import CRACK_IN_FIT
 from .locate import FLAG, Aligned, Comparison, Mismatch, compare, locate
 from .simulator import SimCurve, SimInput, Simulator, measure
 
@@ -86,8 +87,6 @@ MIN_OWN_CHANGE = 1.0
 #: effects that are known loads when their parameters are the record's own observations (k = 0):
 #: the baseline is corrected for them before any fitted effect is tried (see :func:`decide`)
 KNOWN_LOADS = ("self_weight",)
-#: whether the refit's objective carries the crack-position term of the score (see :func:`refit`)
-CRACK_IN_FIT = True
 #: BIC gap below which the best and the runner-up are reported as not told apart by the data:
 #: 6 = the lower end of "strong" evidence on Kass & Raftery's scale (evidence ratio e^3 ≈ 20)
 AMBIGUOUS_BIC_GAP = 6.0
@@ -110,7 +109,7 @@ class Evaluator:
         self._raw_base: SimCurve | None = None
         self.baseline_curve = self.measured(None, {})
 
-    def measured(self, effect: fx.Effect | None, params: dict[str, Any]) -> SimCurve:
+    def measured(self, effect: effects.Effect | None, params: dict[str, Any]) -> SimCurve:
         key = (None if effect is None else effect.name, tuple(sorted((k, round(float(v), 12) if isinstance(v, (int, float)) else v) for k, v in params.items())))
         if key in self._cache:
             return self._cache[key]
@@ -178,7 +177,7 @@ def _rss(c: Comparison) -> float:
     return float(np.dot(c.residual, c.residual))
 
 
-def refit(effect: fx.Effect, ev: Evaluator, budget: int = 40, n_eff_guess: float = 30.0) -> CandidateFit:
+def refit(effect: effects.Effect, ev: Evaluator, budget: int = 40, n_eff_guess: float = 30.0) -> CandidateFit:
     """Fit ``effect``'s parameters within their bounds with at most ``budget`` simulator calls."""
     rec, inp = ev.record, ev.base_input
     plist = effect.params(inp, rec)
@@ -308,7 +307,7 @@ def _laplace(effect, plist, u, ev, full, n_eff, calls0, hard_budget):
 def noise_n_eff(aligned: Aligned, n: int) -> float:
     """Effective sample size of the record's own noise on the comparison grid: the lag-1
     autocorrelation of the record minus its Savitzky–Golay smoothing (window 15, cubic), applied
-    to the n residuals (AR(1): n·(1 − ρ)/(1 + ρ), :func:`dem.records.effective_sample_size`)."""
+    to the n residuals (AR(1): n·(1 − ρ)/(1 + ρ), :func:`dem.lab.records.effective_sample_size`)."""
     from scipy.signal import savgol_filter
 
     g = aligned.grid_load_N
@@ -453,7 +452,7 @@ def decide(before: list[Mismatch], baseline: CandidateFit, cands: list[Candidate
                     f"not significant: it changes the model by {max(c.change.values()):.2f} tolerance at most "
                     f"(< {MIN_OWN_CHANGE:g}) — within a normal specimen's variation")
             if c.explains:
-                sig, why = fx.get(c.name).significant(c.params, aligned)
+                sig, why = effects.get(c.name).significant(c.params, aligned)
                 if not sig:
                     c.explains = False
                     c.note = (c.note + "; " if c.note else "") + "not significant: " + why
@@ -622,7 +621,7 @@ def _predicted_when_unflagged(before: list[Mismatch], baseline: CandidateFit, ca
         c.mismatch_after = locate(aligned, c.comparison)
         c.change = own_change(before, c.mismatch_after, c, baseline, aligned)
         after = {m.regime: m.severity for m in c.mismatch_after}
-        sig, why = fx.get(c.name).significant(c.params, aligned)
+        sig, why = effects.get(c.name).significant(c.params, aligned)
         moved = any(sev0[r] - v >= 1.0 for r, v in after.items() if r in sev0)
         # worse: a regime pushed up by more than half a tolerance to beyond WORSE_FLOOR (a regime
         # that stays within WORSE_FLOOR tolerances is not made wrong by the prediction)
@@ -655,7 +654,7 @@ def _significant_fits(cands: list[CandidateFit], aligned: Aligned | None) -> lis
     whose fitted size is beyond the normal variation (:meth:`Effect.significant`, and not marked
     "not significant" by :func:`decide`)."""
     return [c for c in cands if c.delta_bic > DELTA_BIC_MIN and c.mismatch_after and "not significant" not in c.note
-            and fx.get(c.name).significant(c.params, aligned)[0]]
+            and effects.get(c.name).significant(c.params, aligned)[0]]
 
 
 def _partly_explaining(before: list[Mismatch], cands: list[CandidateFit], aligned: Aligned | None = None):
@@ -733,7 +732,7 @@ def _known_load_instead(part, flagged: list[Mismatch], cands: list[CandidateFit]
     for c in sorted(cands, key=lambda c: -c.delta_bic):
         if not (c.k == 0 and c.name in KNOWN_LOADS and c.delta_bic > DELTA_BIC_MIN and c.mismatch_after):
             continue
-        if "not significant" in c.note or not fx.get(c.name).significant(c.params, aligned)[0]:
+        if "not significant" in c.note or not effects.get(c.name).significant(c.params, aligned)[0]:
             continue
         still = {m.regime for m in c.mismatch_after if m.flagged}
         if not still <= left_r:

@@ -56,7 +56,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import ndtri
 
-from .simulator import G_ACCEL, SimCurve, SimInput
+from dem.model.constants import G_STANDARD
+
+from .simulator import SimCurve, SimInput
 
 __all__ = ["HingeSimulator", "nominal_strain_rate", "rate_factors", "self_weight_moment",
            "elastic_compliance", "softening_curve", "expected_min_normal"]
@@ -157,7 +159,7 @@ def self_weight_moment(inp: SimInput, x_m, density_kg_m3: float) -> np.ndarray:
     """Bending moment, N·m, of the self weight at x (from mid-span) of a beam of length ``length_m``
     on a span ``span_m`` (overhang o = (length − span)/2): w/2·(L²/4 − x²) − w·o²/2 between the
     supports, w = ρ·g·b·d.  Without overhang at mid-span: w·L²/8."""
-    w = density_kg_m3 * G_ACCEL * inp.width_m * inp.depth_m
+    w = density_kg_m3 * G_STANDARD * inp.width_m * inp.depth_m
     L = inp.span_m
     o = 0.5 * (inp.length_m - L)
     x = np.abs(np.asarray(x_m, float))

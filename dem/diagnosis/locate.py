@@ -2,7 +2,7 @@
 
 Alignment: the record's crosshead is smoothed (a crosshead-controlled machine moves it linearly in
 time: a straight-line fit x(t) when it explains the data to 2 % of the range, else its running
-maximum), the seating toe is removed (:func:`dem.records.seating_toe`: the straight part of the
+maximum), the seating toe is removed (:func:`dem.lab.records.seating_toe`: the straight part of the
 rising branch extended to zero load, the idea of ASTM C1609's corrected origin), and both curves
 are compared as load versus displacement on a common grid of displacements (the record's
 range): the rising branch at equal displacement (the model's running maximum), the post-peak
@@ -38,8 +38,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from dem.flexure_analysis import flexural_strength
-from dem.records import effective_sample_size, estimate_noise, seating_toe
+from dem.experiments.analysis import flexural_strength
+from dem.lab.records import effective_sample_size, estimate_noise, seating_toe
 
 from .simulator import SimCurve
 
@@ -204,7 +204,7 @@ def _forward_only(x: np.ndarray) -> np.ndarray:
 
 
 def align(rec) -> Aligned:
-    """Prepare a :class:`dem.records.Record` for comparison (see the module docstring)."""
+    """Prepare a :class:`dem.lab.records.Record` for comparison (see the module docstring)."""
     cv = rec.curve
     notes = []
     t = np.asarray(cv.time_s, float)

@@ -16,10 +16,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["SimInput", "SimCurve", "Simulator", "measure", "material_from_record", "G_ACCEL"]
+__all__ = ["SimInput", "SimCurve", "Simulator", "measure", "material_from_record"]
 
-#: standard gravity, m/s² (used by self_weight)
-G_ACCEL = 9.80665
 
 
 @dataclass
@@ -65,7 +63,7 @@ class SimInput:
     @classmethod
     def from_record(cls, rec, material: dict[str, Any] | None = None, effects: dict | None = None,
                     seed: int = 0, strength_required: bool = True) -> "SimInput":
-        """Geometry and rate from a :class:`dem.records.Record`; material from ``material`` or,
+        """Geometry and rate from a :class:`dem.lab.records.Record`; material from ``material`` or,
         when None, :func:`material_from_record`."""
         sp, st = rec.specimen, rec.setup
         xmax = float(np.max(rec.curve.crosshead_mm)) * 1e-3
@@ -93,16 +91,16 @@ def material_from_record(rec, strength_required: bool = True) -> dict[str, Any]:
     eq. 5.1-9 (GF = 73·fcm^0.18) when fc is known, else 130 N/m; density from density_kg_m3, else
     from mass/volume, else 2400 kg/m³.
     """
-    from dem import mixdesign as mx
+    from dem.model import concrete
 
     m = rec.material
     sp = rec.specimen
     if m.ft_MPa is not None:
         ft, ft_src = m.ft_MPa, "ft_MPa"
     elif m.ft_split_MPa is not None:
-        ft, ft_src = mx.fct_from_splitting_MPa(m.ft_split_MPa), "ft_split_MPa via fib MC2010 eq. 5.1-8"
+        ft, ft_src = concrete.fct_from_splitting_MPa(m.ft_split_MPa), "ft_split_MPa via fib MC2010 eq. 5.1-8"
     elif m.fc_MPa is not None:
-        ft, ft_src = mx.fctm_MPa(m.fc_MPa), "fc_MPa via fib MC2010 eq. 5.1-3"
+        ft, ft_src = concrete.fctm_MPa(m.fc_MPa), "fc_MPa via fib MC2010 eq. 5.1-3"
     elif not strength_required:
         ft, ft_src = FT_START_MPA, (f"none stated: the calibration on the references starts from {FT_START_MPA} MPa "
                                     f"(fib MC2010 eq. 5.1-3 at fck 30 MPa)")
@@ -110,7 +108,7 @@ def material_from_record(rec, strength_required: bool = True) -> dict[str, Any]:
         raise ValueError(f"{rec.path / 'record.yaml' if rec.path else 'record.yaml'}: field material: needs ft_MPa, "
                          f"ft_split_MPa or fc_MPa for the baseline strength (or give --reference companions, on "
                          f"which the strength is calibrated)")
-    GF = mx.fracture_energy_N_per_m(m.fc_MPa) if m.fc_MPa is not None else 130.0
+    GF = concrete.fracture_energy_N_per_m(m.fc_MPa) if m.fc_MPa is not None else 130.0
     if m.density_kg_m3 is not None:
         rho = m.density_kg_m3
     elif sp.mass_kg is not None:
@@ -218,3 +216,4 @@ def measure(curve: SimCurve, rate_m_per_s: float, compliance_m_per_N: float = 0.
     c.time_s = (c.crosshead_m - c.crosshead_m[0]) / rate_m_per_s
     c.info["compliance_m_per_N"] = c.info.get("compliance_m_per_N", 0.0) + compliance_m_per_N
     return c
+

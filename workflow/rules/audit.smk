@@ -11,7 +11,7 @@ rule audit:
     input:
         tables=[os.path.join(SEED_DIR, f) for f in ("mix.csv", "flexure_tests.csv", "flexure_tests.yaml", "material.yaml")],
         coarse=repo_path(config["aggregates"]["coarse"]),
-        code=package_code("dem", ["audit.py", "mixdesign.py", "flexure_analysis.py"]) + package_code("gradation"),
+        code=code_inputs("run_audit.py"),
     output:
         h5=f"{RESULTS}/audit/seed.h5",
         md=report(f"{RESULTS}/audit/seed.md", caption="../report/audit.rst", category="Audit"),

@@ -29,8 +29,7 @@ def prediction_outputs():
 rule calibration:
     input:
         targets=repo_path(CAL["targets"]),
-        code=package_code("dem", ["calibration.py", "material_tests.py", "solver.py", "cpm.py", "boundary.py",
-                                  "packing.py", "sizes.py"]) + package_code("stageio"),
+        code=code_inputs("run_calibration.py"),
     output:
         h5=f"{RESULTS}/calibration/{{model}}.h5",
     wildcard_constraints:
@@ -55,7 +54,7 @@ rule calibration:
 rule specimen_packing:
     input:
         specimens=SPECIMENS_CSV,
-        code=package_code("dem", ["packing.py", "sizes.py", "_cells.py"]) + package_code("stageio"),
+        code=code_inputs("run_specimen_packing.py"),
     output:
         h5=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.packing.h5",
     wildcard_constraints:
@@ -78,8 +77,7 @@ rule prediction:
     input:
         packing=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.packing.h5",
         calibration=f"{RESULTS}/calibration/{{model}}.h5",
-        code=package_code("dem", ["flexure.py", "flexure_analysis.py", "cylinder.py", "solver.py", "cpm.py",
-                                  "boundary.py", "plots.py"]) + package_code("stageio"),
+        code=code_inputs("run_prediction.py"),
     output:
         h5=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.h5",
         load=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.load.png",
@@ -124,7 +122,7 @@ rule beam_fit:
         runs=lambda w: expand(f"{RESULTS}/beams/{{code}}/{w.model}_seed{{seed}}.h5", code=_fit_on(w.fitset),
                               seed=PRED["seeds"]),
         experiments=SPECIMENS_CSV,
-        code=package_code("dem", ["beam_fit.py", "audit.py"]) + package_code("stageio"),
+        code=code_inputs("run_beam_fit.py"),
     output:
         h5=f"{RESULTS}/calibration/{{model}}_fit_{{fitset}}.h5",
     wildcard_constraints:
@@ -140,8 +138,7 @@ rule fitted_flexure:
     input:
         packing=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.packing.h5",
         calibration=f"{RESULTS}/calibration/{{model}}_fit_{{fitset}}.h5",
-        code=package_code("dem", ["flexure.py", "flexure_analysis.py", "cylinder.py", "solver.py", "cpm.py",
-                                  "boundary.py", "plots.py"]) + package_code("stageio"),
+        code=code_inputs("run_prediction.py"),
     output:
         h5=f"{RESULTS}/beams/{{code}}/{{model}}_fit_{{fitset}}_seed{{seed}}.h5",
         load=f"{RESULTS}/beams/{{code}}/{{model}}_fit_{{fitset}}_seed{{seed}}.load.png",
@@ -166,7 +163,7 @@ rule leave_one_out:
     input:
         runs=loo_outputs(),
         experiments=SPECIMENS_CSV,
-        code=package_code("dem", ["beam_fit.py"]),
+        code=code_inputs("run_leave_one_out.py"),
     output:
         md=f"{RESULTS}/beams/leave_one_out.md",
     log:

@@ -10,12 +10,73 @@ def repo_path(p):
     return p if os.path.isabs(p) else os.path.join(BASE, p)
 
 
-def package_code(pkg, modules=None):
-    """Python sources of one of our packages (all, or the named modules): listed as inputs so that
-    a change of the code a stage runs reruns that stage, and only that stage."""
-    if modules is None:
-        return sorted(_glob.glob(os.path.join(BASE, pkg, "*.py")))
-    return [os.path.join(BASE, pkg, m) for m in modules]
+#: our packages: a rule's code inputs are the modules of these its script imports, transitively
+_OWN_PACKAGES = ("dem", "gradation", "stageio")
+
+
+def _module_files(name):
+    """Files run by ``import name`` of one of our packages: the module (or package __init__) and
+    the __init__ of every package above it; [] for a name that is not a module of ours."""
+    parts = name.split(".")
+    if parts[0] not in _OWN_PACKAGES:
+        return []
+    out = []
+    for k in range(1, len(parts) + 1):
+        base = os.path.join(BASE, *parts[:k])
+        if os.path.isfile(os.path.join(base, "__init__.py")):
+            out.append(os.path.join(base, "__init__.py"))
+        elif os.path.isfile(base + ".py"):
+            out.append(base + ".py")
+        else:
+            return out if k > 1 else []
+    return out
+
+
+def _imported_names(path):
+    """Dotted names a Python file imports (top level and inside functions; relative ones resolved)."""
+    import ast
+
+    rel = os.path.relpath(path, BASE)
+    pkg = os.path.dirname(rel).replace(os.sep, ".")
+    tree = ast.parse(open(path, encoding="utf-8").read(), filename=path)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = pkg.split(".")[: len(pkg.split(".")) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            yield mod
+            yield from (f"{mod}.{a.name}" for a in node.names)  # "from dem.lab import records"
+
+
+_CODE_CACHE = {}
+#: the rules' scripts (beside this file's folder, as the rules' `script:` paths say)
+_SCRIPTS = os.path.normpath(os.path.join(str(workflow.current_basedir), "..", "scripts"))
+
+
+def code_inputs(script):
+    """The code a rule runs, as inputs: its script's helpers in workflow/scripts/ and every module
+    of our packages the script imports, followed through their imports (the import graph, not a
+    hand-kept list), so that editing any of them reruns the rule, and editing another does not."""
+    if script in _CODE_CACHE:
+        return _CODE_CACHE[script]
+    scripts = _SCRIPTS
+    todo, seen = [os.path.join(scripts, script)], set()
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        for name in _imported_names(f):
+            local = os.path.join(scripts, name + ".py")
+            files = [local] if "." not in name and os.path.isfile(local) else _module_files(name)
+            todo.extend(x for x in files if x not in seen)
+    out = sorted(seen - {os.path.join(scripts, script)})
+    _CODE_CACHE[script] = out
+    return out
 
 
 def companion(csv):

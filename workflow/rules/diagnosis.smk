@@ -71,9 +71,7 @@ def _diagnosis_record_files(wc):
 rule diagnosis:
     input:
         record=_diagnosis_record_files,
-        code=package_code("dem", ["records.py", "mixdesign.py", "flexure.py", "flexure_analysis.py", "solver.py",
-                                  "cpm.py", "cylinder.py", "packing.py", "calibration.py"])
-        + package_code("dem/diagnosis") + package_code("dem/diagnosis/effects") + package_code("stageio"),
+        code=code_inputs("run_diagnosis.py"),
     output:
         json=f"{RESULTS}/diagnosis/{{record}}.json",
         png=report(f"{RESULTS}/diagnosis/{{record}}.png", category="Diagnosis"),
@@ -103,7 +101,7 @@ rule diagnosis_summary:
     references, flagged regimes before/after, RMSE and peak error before/after, reason."""
     input:
         answers=lambda wc: expand(f"{RESULTS}/diagnosis/{{record}}.json", record=diagnosis_records()),
-        code=package_code("dem/diagnosis", ["report.py"]),
+        code=code_inputs("diagnosis_summary.py"),
     output:
         csv=f"{RESULTS}/diagnosis/summary.csv",
         md=report(f"{RESULTS}/diagnosis/summary.md", category="Diagnosis"),

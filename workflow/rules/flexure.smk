@@ -12,8 +12,7 @@ def flexure_outputs():
 rule flexure:
     input:
         packing=f"{RESULTS}/packing/{{model}}_seed{{seed}}.h5",
-        code=package_code("dem", ["flexure.py", "flexure_analysis.py", "cylinder.py", "solver.py", "cpm.py",
-                                  "boundary.py", "plots.py", "vtk.py"]) + package_code("stageio"),
+        code=code_inputs("run_flexure.py"),
     output:
         h5=f"{RESULTS}/flexure/{{model}}_seed{{seed}}.h5",
         load=report(f"{RESULTS}/flexure/{{model}}_seed{{seed}}.load.png", caption="../report/flexure_load.rst",

@@ -12,7 +12,7 @@ rule gradation:
     input:
         csv=lambda w: repo_path(config["aggregates"][w.agg]),
         meta=lambda w: companion(config["aggregates"][w.agg]),
-        code=package_code("gradation") + package_code("stageio"),
+        code=code_inputs("run_gradation.py"),
     output:
         h5=f"{RESULTS}/gradation/{{agg}}.h5",
         png=report(f"{RESULTS}/gradation/{{agg}}.png", caption="../report/gradation.rst", category="Gradation"),
@@ -27,7 +27,7 @@ rule gradation:
 rule gradation_combined:
     input:
         h5=expand(f"{RESULTS}/gradation/{{agg}}.h5", agg=AGGREGATES),
-        code=package_code("gradation") + package_code("stageio"),
+        code=code_inputs("run_gradation_combined.py"),
     output:
         h5=f"{RESULTS}/gradation/combined.h5",
         png=report(f"{RESULTS}/gradation/combined.png", caption="../report/gradation.rst", category="Gradation"),

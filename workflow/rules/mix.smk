@@ -16,7 +16,7 @@
 #   base specimen's packings (rule specimen_packing, shared with the prediction) and one calibration
 #   (results/calibration/uniform.h5) serves every mix; a gradation change cannot change the beam.
 # * graded: spheres from each mix's combined sieve curve above mixes.dmin_mm.  Mixes whose resolved
-#   size distributions agree within dem.whatif.GRADING_TOL_PP share a "grading" (results/grading~REP/,
+#   size distributions agree within dem.mix.whatif.GRADING_TOL_PP share a "grading" (results/grading~REP/,
 #   REP the first such mix, the base mix first): its beam packings (per seed) and its calibration on
 #   material specimens 3 x the top sphere size (ASTM C31/C192).  The base grading is calibrated by
 #   the full search; every other grading by dem.calibration.transfer from the base grading's
@@ -24,7 +24,7 @@
 #   A w/c change keeps the grading (the ACI 211.1 way moves a little sand only: < 0.1 point),
 #   a new coarse aggregate gets its own.
 
-from dem import whatif as _whatif
+from dem.mix import whatif as _whatif
 
 MIXCFG = config.get("mixes", {})
 MIX_TABLE = repo_path(MIXCFG["table"]) if MIXCFG.get("table") else None
@@ -46,8 +46,6 @@ MIX_SPECIMEN = MIXCFG.get("specimen") or (next(iter(SPECIMENS)) if SPECIMENS els
 if MIXES and MIX_SPECIMEN not in SPECIMENS:
     raise ValueError(f"config mixes.specimen = {MIX_SPECIMEN!r} is not a specimen of {SPECIMENS_CSV} ({', '.join(SPECIMENS)})")
 MIX_RES = f"{RESULTS}/mix~{{mix}}"
-DEM_CODE = package_code("dem", ["flexure.py", "flexure_analysis.py", "cylinder.py", "solver.py", "cpm.py",
-                                "boundary.py", "plots.py"]) + package_code("stageio")
 
 
 def mix_outputs():
@@ -84,7 +82,7 @@ rule mix_gradation:
         fine=lambda w: MIXES[w.mix].fine_sieve,
         coarse=lambda w: MIXES[w.mix].coarse_sieve,
         meta=lambda w: companion(MIXES[w.mix].fine_sieve) + companion(MIXES[w.mix].coarse_sieve),
-        code=package_code("gradation") + package_code("stageio"),
+        code=code_inputs("run_mix_gradation.py"),
     output:
         fine=f"{MIX_RES}/gradation/fine.h5",
         coarse=f"{MIX_RES}/gradation/coarse.h5",
@@ -106,7 +104,7 @@ rule mix_gradation:
 rule mix_targets:
     input:
         material=repo_path(CAL["targets"]),
-        code=package_code("dem", ["whatif.py", "mixdesign.py", "calibration.py"]) + package_code("stageio"),
+        code=code_inputs("run_mix_targets.py"),
     output:
         h5=f"{MIX_RES}/targets.h5",
     params:
@@ -129,7 +127,7 @@ rule mix_params:
     input:
         targets=f"{MIX_RES}/targets.h5",
         calibration=mix_calibration,
-        code=package_code("dem", ["whatif.py", "calibration.py", "cpm.py"]) + package_code("stageio"),
+        code=code_inputs("run_mix_params.py"),
     output:
         h5=f"{MIX_RES}/params.h5",
     params:
@@ -148,7 +146,7 @@ rule mix_beam:
     input:
         packing=mix_packing,
         params=f"{MIX_RES}/params.h5",
-        code=DEM_CODE,
+        code=code_inputs("run_mix_beam.py"),
     output:
         h5=f"{MIX_RES}/beam_seed{{seed}}.h5",
         load=f"{MIX_RES}/beam_seed{{seed}}.load.png",
@@ -170,7 +168,7 @@ rule mix_beam:
 rule grading_packing:
     input:
         gradation=f"{RESULTS}/mix~{{grading}}/gradation/combined.h5",
-        code=package_code("dem", ["packing.py", "sizes.py", "_cells.py"]) + package_code("stageio"),
+        code=code_inputs("run_grading_packing.py"),
     output:
         h5=f"{GRADE_RES}/beam_seed{{seed}}.packing.h5",
     wildcard_constraints:
@@ -199,8 +197,7 @@ rule grading_calibration:
         targets=repo_path(CAL["targets"]),
         gradation=f"{RESULTS}/mix~{{grading}}/gradation/combined.h5",
         source=_grading_source,
-        code=package_code("dem", ["calibration.py", "material_tests.py", "solver.py", "cpm.py", "boundary.py",
-                                  "packing.py", "sizes.py"]) + package_code("stageio"),
+        code=code_inputs("run_grading_calibration.py"),
     output:
         h5=f"{GRADE_RES}/calibration.h5",
     params:
@@ -227,7 +224,7 @@ rule mix_sweep:
         params=expand(f"{RESULTS}/mix~{{mix}}/params.h5", mix=list(MIXES)),
         gradation=expand(f"{RESULTS}/mix~{{mix}}/gradation/{{g}}.h5", mix=list(MIXES), g=["fine", "coarse", "combined"]),
         beams=mix_beam_outputs(),
-        code=package_code("dem", ["whatif.py", "flexure.py"]) + package_code("stageio"),
+        code=code_inputs("run_mix_sweep.py"),
     output:
         h5=f"{RESULTS}/mixes/sweep.h5",
         csv=f"{RESULTS}/mixes/sweep.csv",

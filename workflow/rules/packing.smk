@@ -10,7 +10,7 @@ def packing_outputs():
 rule packing:
     input:
         gradation=lambda w: [f"{RESULTS}/gradation/combined.h5"] if w.model == "graded" else [],
-        code=package_code("dem", ["packing.py", "sizes.py", "_cells.py", "yade_io.py"]) + package_code("stageio"),
+        code=code_inputs("run_packing.py"),
     output:
         h5=f"{RESULTS}/packing/{{model}}_seed{{seed}}.h5",
     wildcard_constraints:

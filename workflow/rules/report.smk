@@ -19,7 +19,7 @@ rule report:
     input:
         unpack(lambda w: report_inputs()),
         figures=lambda w: [p for p in gradation_outputs() + flexure_outputs() if p.endswith(".png")],
-        code=package_code("dem", ["report.py", "audit.py", "whatif.py"]) + package_code("stageio"),
+        code=code_inputs("run_report.py"),
     output:
         html=report(f"{RESULTS}/report/report.html", caption="../report/report.rst", category="Report"),
     params:

@@ -92,7 +92,7 @@ properties:
         default: [1, 2, 3]
   mixes:
     description: >-
-      mix-design what-ifs (dem.whatif, workflow/rules/mix.smk): a mix table (CSV name, cement_kg_m3,
+      mix-design what-ifs (dem.mix.whatif, workflow/rules/mix.smk): a mix table (CSV name, cement_kg_m3,
       water_kg_m3, fine_kg_m3, coarse_kg_m3, fine_sieve, coarse_sieve[, air_percent, sg_cement, sg_fine,
       sg_coarse, notes]); per mix targets, scaled parameters and beams of the base specimen, and a sweep
     type: object
@@ -148,7 +148,7 @@ properties:
       effects: {type: [array, "null"], items: {type: string}, default: null, description: "candidate effects (null: all the simulator supports)"}
   flexure:
     description: >-
-      the flexural test (dem.flexure.FlexureConfig; lengths in mm, speeds in mm/s); keys left out
+      the flexural test (dem.experiments.flexure.FlexureConfig; lengths in mm, speeds in mm/s); keys left out
       take the defaults of FlexureConfig (ASTM C78 third-point loading on rigid rollers)
     type: object
     additionalProperties: false
@@ -180,7 +180,7 @@ properties:
       open_kappa_rel: {type: number, exclusiveMinimum: 1}
       threads: {type: [integer, "null"], minimum: 1}
   material:
-    description: CPM micro-parameters (dem.cpm.CpmParams fields, SI units); left out = YADE peer defaults
+    description: CPM micro-parameters (dem.model.cpm.CpmParams fields, SI units); left out = YADE peer defaults
     type: object
     additionalProperties: false
     default: {}

@@ -1,11 +1,11 @@
-"""Snakemake wrapper: audit the seed's records (science in dem.audit)."""
+"""Snakemake wrapper: audit the seed's records (science in dem.lab.audit)."""
 import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import audit  # noqa: E402
+from dem.lab import audit  # noqa: E402
 from stageio import atomic_write_bytes  # noqa: E402
 
 sm = snakemake  # noqa: F821

@@ -1,11 +1,11 @@
-"""Snakemake wrapper: fit the CPM strength parameters on beams (dem.beam_fit.fit_stage)."""
+"""Snakemake wrapper: fit the CPM strength parameters on beams (dem.calibration.beam_fit.fit_stage)."""
 import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import beam_fit  # noqa: E402
+from dem.calibration import beam_fit  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

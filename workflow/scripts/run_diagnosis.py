@@ -10,21 +10,12 @@ log = _log.setup(sm)
 p = sm.params
 
 
-def make_simulator(name):
-    if name == "hinge":
-        from dem.diagnosis.hinge import HingeSimulator
-        return HingeSimulator()
-    if name == "dem":
-        from dem.diagnosis.dem_simulator import DemSimulator
-        return DemSimulator(radius_mm=p.radius_mm, cache_dir=p.cache_dir, threads=sm.threads)
-    raise ValueError(f"config diagnosis.simulator: expected 'hinge' or 'dem', got {name!r}")
-
-
 try:
     from dem.diagnosis.core import diagnose
+    from dem.diagnosis.registry import make_simulator
     from dem.diagnosis.report import plot_diagnosis, write_h5, write_json
 
-    sim = make_simulator(p.simulator)
+    sim = make_simulator(p.simulator, radius_mm=p.radius_mm, cache_dir=p.cache_dir, threads=sm.threads)
     d = diagnose(p.record_dir, sim, references=list(p.references), budget=int(p.budget),
                  candidates=list(p.effects) if p.effects else None)
 except ValueError as exc:  # RecordError and bad settings: one line, nothing written

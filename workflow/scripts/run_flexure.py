@@ -1,11 +1,11 @@
-"""Snakemake wrapper: flexural test of one packed beam (science in dem.flexure.run_stage)."""
+"""Snakemake wrapper: flexural test of one packed beam (science in dem.experiments.flexure.run_stage)."""
 import json
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import flexure  # noqa: E402
+from dem.experiments import flexure  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

@@ -1,10 +1,10 @@
-"""Snakemake wrapper: the graded packing of the mixes' beam for one grading (dem.packing.run_stage)."""
+"""Snakemake wrapper: the graded packing of the mixes' beam for one grading (dem.geometry.packing.run_stage)."""
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import packing  # noqa: E402
+from dem.geometry import packing  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

@@ -1,4 +1,4 @@
-"""Snakemake wrapper: leave-one-out table (dem.beam_fit.leave_one_out_markdown)."""
+"""Snakemake wrapper: leave-one-out table (dem.calibration.beam_fit.leave_one_out_markdown)."""
 import os
 import re
 import sys
@@ -6,7 +6,7 @@ import sys
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import beam_fit  # noqa: E402
+from dem.calibration import beam_fit  # noqa: E402
 from stageio import atomic_write_bytes  # noqa: E402
 
 sm = snakemake  # noqa: F821

@@ -1,11 +1,11 @@
-"""Snakemake wrapper: flexure of the base specimen's beam with one mix's parameters (dem.flexure)."""
+"""Snakemake wrapper: flexure of the base specimen's beam with one mix's parameters (dem.experiments.flexure)."""
 import json
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import flexure  # noqa: E402
+from dem.experiments import flexure  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

@@ -1,10 +1,10 @@
-"""Snakemake wrapper: the calibrated CPM parameters scaled to one mix's targets (dem.whatif)."""
+"""Snakemake wrapper: the calibrated CPM parameters scaled to one mix's targets (dem.mix.whatif)."""
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import whatif  # noqa: E402
+from dem.mix import whatif  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

@@ -1,4 +1,4 @@
-"""Snakemake wrapper: the mix sweep (dem.whatif.run_sweep_stage): table, CSV, markdown, PNG.
+"""Snakemake wrapper: the mix sweep (dem.mix.whatif.run_sweep_stage): table, CSV, markdown, PNG.
 
 params: mixes (names, in table order), base, seeds; inputs follow the results/mix~NAME layout.
 """
@@ -8,7 +8,7 @@ import sys
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import whatif  # noqa: E402
+from dem.mix import whatif  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

@@ -1,4 +1,4 @@
-"""Snakemake wrapper: material targets of one mix (science in dem.whatif.run_targets_stage).
+"""Snakemake wrapper: material targets of one mix (science in dem.mix.whatif.run_targets_stage).
 
 params: mix, base (Mix field dicts), depth_mm, anchor, abrams_B.  The mix table itself is no input:
 its rows arrive as params, so changing one row reruns that mix only.
@@ -8,7 +8,7 @@ import sys
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import whatif  # noqa: E402
+from dem.mix import whatif  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

@@ -1,10 +1,10 @@
-"""Snakemake wrapper: dense sphere packing of the beam (science in dem.packing.run_stage)."""
+"""Snakemake wrapper: dense sphere packing of the beam (science in dem.geometry.packing.run_stage)."""
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import packing  # noqa: E402
+from dem.geometry import packing  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

@@ -5,7 +5,7 @@ import sys
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import flexure  # noqa: E402
+from dem.experiments import flexure  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

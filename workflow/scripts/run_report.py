@@ -1,4 +1,4 @@
-"""Snakemake wrapper: the run's self-contained HTML report (science in dem.report.build_report).
+"""Snakemake wrapper: the run's self-contained HTML report (science in dem.report.html.build_report).
 
 Inputs (named, each a list; any may be empty): gradation, packing, flexure, calibration,
 predictions, fitted; audit (one file or empty); mix_sweep (the mix sweep's .h5 and .png, or

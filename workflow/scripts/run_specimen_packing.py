@@ -1,10 +1,10 @@
-"""Snakemake wrapper: packing of an experimental specimen's own beam (dem.packing.run_stage)."""
+"""Snakemake wrapper: packing of an experimental specimen's own beam (dem.geometry.packing.run_stage)."""
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
 import _log  # noqa: E402
 
-from dem import packing  # noqa: E402
+from dem.geometry import packing  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = _log.setup(sm)

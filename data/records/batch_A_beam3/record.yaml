@@ -15,4 +15,4 @@ material:
   density_kg_m3: 2416.0
   fc_MPa: 30.78
   ft_split_MPa: 3.024
-notes: 'SYNTHETIC record, not a measurement: made by dem.diagnosis.synth'
+notes: 'SYNTHETIC record, not a measurement: made by benchmarks.synth'

@@ -14,6 +14,9 @@ __all__ = ["Param", "Effect", "ENTERS"]
 
 #: how an effect enters: the measurement chain, a boundary condition, or the material/DEM model
 ENTERS = ("measurement", "boundary", "material")
+#: whether the refit's objective carries the crack-position term of the score
+#: (:func:`dem.diagnosis.fit.refit`; an effect's own quick fit reads it too)
+CRACK_IN_FIT = True
 
 
 @dataclass(frozen=True)

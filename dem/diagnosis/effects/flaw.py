@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .base import Effect, Param, main_crack_x
+from .base import CRACK_IN_FIT, Effect, Param, main_crack_x
 
 
 class Flaw(Effect):
@@ -42,7 +42,6 @@ class Flaw(Effect):
         changes nothing, just above it the crack sits at the flaw with the least loss of peak —
         so the best fit of a flaw that moved the crack but barely the peak lies on it, where a
         grid or Brent's search steps over it."""
-        from ..fit import CRACK_IN_FIT
         ps = self.params(ctx.base_input, ctx.record)
         fixed = self.fixed(ctx.base_input, ctx.record)
         x = fixed.get("x_m", 0.0)

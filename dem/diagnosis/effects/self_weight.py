@@ -19,7 +19,8 @@ tested against the baseline even when no regime is flagged (a slender beam's pea
 its own weight by 2–3 tolerances is missed by the per-regime flags about half the time)."""
 from __future__ import annotations
 
-from ..simulator import G_ACCEL
+from dem.model.constants import G_STANDARD
+
 from .base import Effect, Param
 
 
@@ -63,7 +64,7 @@ class SelfWeight(Effect):
         """Drop of the test load at cracking caused by the self weight, as a fraction of
         ``peak_N``: 2·M_sw/a / peak, M_sw = ρ·g·b·d·L²/8, a = (L − Ls)/2 (third-point: L/3)."""
         a = 0.5 * (span_m - load_span_m) if load_span_m > 0 else 0.5 * span_m
-        M = density_kg_m3 * G_ACCEL * width_m * depth_m * span_m ** 2 / 8.0
+        M = density_kg_m3 * G_STANDARD * width_m * depth_m * span_m ** 2 / 8.0
         return float(2.0 * M / a / peak_N) if (a > 0 and peak_N > 0) else 0.0
 
     def significant(self, params, aligned=None):

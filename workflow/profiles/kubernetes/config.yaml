@@ -30,6 +30,13 @@ set-threads:
   packing: 1
   specimen_packing: 1
   diagnosis: 2             # with --simulator dem each candidate refit re-runs the beam
+  # stages that read DEM results (their code reaches the solver's modules); light
+  beam_fit: 1
+  leave_one_out: 1
+  mix_params: 1
+  mix_sweep: 1
+  mix_targets: 1
+  report: 1
 set-resources:
   calibration: {mem_mb: 2000, runtime: 60}
   flexure: {mem_mb: 2000, runtime: 30}
@@ -41,3 +48,9 @@ set-resources:
   packing: {mem_mb: 1000, runtime: 15}
   specimen_packing: {mem_mb: 1000, runtime: 15}
   diagnosis: {mem_mb: 2000, runtime: 60}
+  beam_fit: {mem_mb: 1000, runtime: 15}
+  leave_one_out: {mem_mb: 1000, runtime: 15}
+  mix_params: {mem_mb: 1000, runtime: 15}
+  mix_sweep: {mem_mb: 1000, runtime: 15}
+  mix_targets: {mem_mb: 1000, runtime: 15}
+  report: {mem_mb: 1000, runtime: 15}

@@ -31,6 +31,13 @@ set-threads:
   packing: 1
   specimen_packing: 1
   diagnosis: 2             # with --simulator dem each candidate refit re-runs the beam
+  # stages that read DEM results (their code reaches the solver's modules); light
+  beam_fit: 1
+  leave_one_out: 1
+  mix_params: 1
+  mix_sweep: 1
+  mix_targets: 1
+  report: 1
 set-resources:
   # measured on the default config (2-core machine): a 535 mm beam (6,534 spheres) 10 s,
   # peak RSS ~200 MiB; 4x headroom for the memory, ~20x for the time (first-call compilation,
@@ -45,3 +52,9 @@ set-resources:
   packing: {mem_mb: 1000, runtime: 15}
   specimen_packing: {mem_mb: 1000, runtime: 15}
   diagnosis: {mem_mb: 2000, runtime: 60}
+  beam_fit: {mem_mb: 1000, runtime: 15}
+  leave_one_out: {mem_mb: 1000, runtime: 15}
+  mix_params: {mem_mb: 1000, runtime: 15}
+  mix_sweep: {mem_mb: 1000, runtime: 15}
+  mix_targets: {mem_mb: 1000, runtime: 15}
+  report: {mem_mb: 1000, runtime: 15}

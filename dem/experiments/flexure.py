@@ -1,0 +1,670 @@
+"""The four-point (ASTM C78 third-point) and centre-point flexural test of a DEM beam.
+
+Setup (SI inside, mm at the edges):
+
+* the beam is a packing in a box ``[x0, x0 + L] × [y0, y0 + B] × [z0, z0 + D]``; mid-span is at
+  the box centre;
+* ``loading = "cylinders"`` (default): supports and loading noses are rigid steel cylinders with
+  their axes across the width (:mod:`dem.kernels.roller`), touching the rough sphere surface; every
+  loading nose spins freely about its axis (ASTM C78 asks the blocks free to rotate); the support
+  axes are fixed; by default (``support_spin = "pin-roller"``) the left support does not spin, so
+  friction holds the beam's bottom face there (a pin: the beam has no free rigid-body slide along
+  x, which Cundall's damping, acting on accelerations, would never stop), and the right one rolls;
+  ``"free"`` lets both roll, ``"locked"`` restrains both (restrained supports); the noses move down
+  together at the crosshead speed (a rigid spreader beam);
+* ``loading = "glued"``: YADE peer mode (``shared/peers/yade/fourpoint_cpm.py``): the spheres
+  of the top / bottom layer in a zone of width ``glued_zone_mm`` at each load / support line
+  move together vertically, free horizontally and in rotation (:class:`dem.model.boundary.PrescribedGroup`);
+* the crosshead speed ramps linearly from 0 over ``ramp_ms`` (as the YADE script) and then stays
+  at ``rate_mm_per_s`` (default: :func:`auto_rate_mm_per_s`, 50 mm/s for YADE's peer material);
+* ``dim = "2d"``: one layer of spheres moving in the x-z plane (y translation and x, z rotations
+  blocked), the seed paper's kind of model;
+* ``gravity = True`` adds self-weight (g along −z).
+
+Measurements, every ``record_every`` steps: total load P (sum of the noses' reactions),
+crosshead displacement, net mid-span deflection at mid-depth relative to the points above the
+supports (ASTM C1609 yoke), the same at the load lines (``load_point_deflection_m``: the crosshead
+without the bearings' local indentation), the change of length of the bottom face over the constant-moment
+zone (crack-mouth opening gauge), energies, the largest κ/ε0; damage snapshots of every bond.
+
+Results: :class:`FlexureResult` (with ASTM C78 strength by :mod:`dem.experiments.analysis`, main
+crack, validity), written by :func:`run_stage` to an HDF5 stage file with PNG plots and an
+optional ParaView series.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time
+from dataclasses import asdict, dataclass, field, fields
+
+import numpy as np
+
+from dem.experiments import analysis
+from dem.model.boundary import PrescribedGroup, ramp
+from dem.model.constants import G_STANDARD
+from dem.model.cpm import CpmParams
+from dem.kernels.roller import CYL_COLUMNS
+
+__all__ = ["FlexureConfig", "FlexureError", "FlexureResult", "run_flexure", "run_stage", "read_result",
+           "config_from_dict"]
+
+log = logging.getLogger("dem.experiments.flexure")
+
+STEEL_DENSITY = 7850.0  # kg/m³, roller inertia only
+#: a run counts as quasi-static when kinetic / elastic energy stays below this on the rising branch
+QUASI_STATIC_LIMIT = 0.05
+
+
+class FlexureError(ValueError):
+    """Invalid flexure-test input (names the field)."""
+
+
+@dataclass
+class FlexureConfig:
+    """Test set-up; lengths in mm, speeds in mm/s, as a lab sheet gives them."""
+
+    span_mm: float = 450.0
+    load_span_mm: float | None = None  # None: span/3 (ASTM C78); 0: centre-point (ASTM C293)
+    loading: str = "cylinders"  # "cylinders" | "glued"
+    support_diameter_mm: float = 30.0
+    nose_diameter_mm: float = 30.0
+    friction: float = 0.3  # steel on concrete, sphere-cylinder contacts
+    support_friction: list | None = None  # (left, right) friction of the supports; None: ``friction``
+    contact_stiffness_factor: float = 1.0  # kn = factor · π · young · r (a bond of length r)
+    support_spin: str = "pin-roller"  # "pin-roller" | "free" (both roll) | "locked" (both restrained)
+    glued_zone_mm: float = 20.0
+    rate_mm_per_s: float | None = None  # crosshead speed; None: auto_rate_mm_per_s(material)
+    ramp_ms: float = 2.0
+    damping: float = 0.2
+    dt_safety: float = 0.8
+    dim: str = "3d"  # "3d" | "2d"
+    gravity: bool = False
+    stop_fraction: float = 0.3  # stop once the load fell below this fraction of the peak ...
+    stop_after_peak_ratio: float = 1.5  # ... and the crosshead passed this multiple of its peak value
+    min_peak_N: float = 0.0  # ... and the peak exceeded this (an early contact-chatter peak is no failure)
+    max_crosshead_mm: float = 1.0
+    max_steps: int = 400_000
+    record_every: int = 25
+    snapshots: int = 40  # damage snapshots stored over the run
+    open_kappa_rel: float = 20.0  # a bond counts as an open crack for κ > this · ε0
+    threads: int | None = None
+
+    def __post_init__(self):
+        def pos(name):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise FlexureError(f"flexure config: {name} must be a positive number, got {v!r}")
+
+        if self.rate_mm_per_s is not None:
+            pos("rate_mm_per_s")
+        for n in ("span_mm", "support_diameter_mm", "nose_diameter_mm", "glued_zone_mm",
+                  "dt_safety", "max_crosshead_mm", "contact_stiffness_factor", "open_kappa_rel"):
+            pos(n)
+        if self.load_span_mm is not None and not (0 <= self.load_span_mm < self.span_mm):
+            raise FlexureError(f"flexure config: load_span_mm must be in [0, span_mm), got {self.load_span_mm!r}")
+        if self.loading not in ("cylinders", "glued"):
+            raise FlexureError(f"flexure config: loading must be 'cylinders' or 'glued', got {self.loading!r}")
+        if self.support_spin not in ("pin-roller", "free", "locked"):
+            raise FlexureError(f"flexure config: support_spin must be 'pin-roller', 'free' or 'locked', "
+                               f"got {self.support_spin!r}")
+        if self.dim not in ("3d", "2d"):
+            raise FlexureError(f"flexure config: dim must be '3d' or '2d', got {self.dim!r}")
+        if not (0 <= self.friction <= 2):
+            raise FlexureError(f"flexure config: friction must be in [0, 2], got {self.friction!r}")
+        if self.support_friction is not None:
+            sf = list(self.support_friction)
+            if len(sf) != 2 or not all(isinstance(v, (int, float)) and 0 <= v <= 2 for v in sf):
+                raise FlexureError(f"flexure config: support_friction must be two numbers in [0, 2] (left, right), "
+                                   f"got {self.support_friction!r}")
+            self.support_friction = [float(v) for v in sf]
+        if not (0 < self.stop_fraction < 1):
+            raise FlexureError(f"flexure config: stop_fraction must be in (0, 1), got {self.stop_fraction!r}")
+        if not (0 <= self.damping < 1):
+            raise FlexureError(f"flexure config: damping must be in [0, 1), got {self.damping!r}")
+        if self.ramp_ms < 0:
+            raise FlexureError(f"flexure config: ramp_ms must be >= 0, got {self.ramp_ms!r}")
+        for n in ("record_every", "snapshots", "max_steps"):
+            if int(getattr(self, n)) < 1:
+                raise FlexureError(f"flexure config: {n} must be >= 1")
+
+    @property
+    def load_span_m(self) -> float:
+        return (self.span_mm / 3.0 if self.load_span_mm is None else self.load_span_mm) * 1e-3
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+#: crosshead speed for the YADE peer material (ε0 = 1e-4, young 30 GPa, 2500 kg/m³): YADE's 0.05 m/s
+REFERENCE_RATE_MM_PER_S = 50.0
+
+
+def auto_rate_mm_per_s(params: CpmParams) -> float:
+    """Default crosshead speed: 50 mm/s (the YADE peer script's) for the peer material, scaled by
+    ε0·sqrt(E/ρ) — the strain at crack onset times the wave speed — so that a material that cracks
+    at a smaller strain, or carries waves more slowly, is loaded proportionally slower and the test
+    stays as quasi-static (same kinetic/elastic energy ratio) as the peer run.  The virtual
+    material tests scale their rates the same way."""
+    c = math.sqrt(params.young / params.density)
+    c_ref = math.sqrt(30e9 / 2500.0)
+    return REFERENCE_RATE_MM_PER_S * (params.eps0 / 1e-4) * (c / c_ref)
+
+
+def config_from_dict(d: dict | None) -> FlexureConfig:
+    """A :class:`FlexureConfig` from a mapping; unknown keys are refused by name."""
+    d = dict(d or {})
+    known = {f.name for f in fields(FlexureConfig)}
+    bad = sorted(set(d) - known)
+    if bad:
+        raise FlexureError(f"flexure config: unknown key(s) {', '.join(bad)}; known: {', '.join(sorted(known))}")
+    return FlexureConfig(**d)
+
+
+@dataclass
+class FlexureResult:
+    """Everything measured in one flexure run (SI units)."""
+
+    curve: dict  # time_s, load_N, crosshead_m, deflection_m, cmod_m, support_N, kappa_max_rel, energies...
+    peak_load_N: float
+    crosshead_at_peak_m: float
+    deflection_at_peak_m: float
+    strength: analysis.StrengthResult
+    crack: analysis.CrackResult
+    validity: analysis.ValidityResult
+    crack_height_m: np.ndarray  # height of the main crack at each snapshot
+    snapshot_time_s: np.ndarray
+    snapshot_kappa_rel: np.ndarray  # (n_snap, n_bonds) float32, κ/ε0
+    snapshot_positions: np.ndarray  # (n_snap, N, 3) float32, caller order [m]
+    bond_pairs: np.ndarray  # (n_bonds, 2) caller sphere indices
+    bond_contact_x_m: np.ndarray  # from mid-span, initial contact points
+    bond_contact_z_m: np.ndarray  # from the bottom face
+    final_omega: np.ndarray
+    load_at_first_damage_N: float
+    load_at_crack_onset_N: float
+    steps: int
+    wall_s: float
+    dt: float
+    n_spheres: int
+    n_bonds: int
+    quasi_static_ratio: float  # max kinetic / elastic energy before the peak
+    geometry: dict
+    config: dict
+    params: dict
+    positions0: np.ndarray = field(repr=False, default=None)
+    positions: np.ndarray = field(repr=False, default=None)
+    radii: np.ndarray = field(repr=False, default=None)
+    bearings: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """The figures people quote (mm, MPa, N)."""
+        return dict(
+            peak_load_N=self.peak_load_N,
+            flexural_strength_MPa=self.strength.strength_Pa / 1e6,
+            strength_formula=self.strength.formula,
+            deflection_at_peak_mm=self.deflection_at_peak_m * 1e3,
+            crosshead_at_peak_mm=self.crosshead_at_peak_m * 1e3,
+            crack_x_mm=self.crack.x_m * 1e3 if self.crack.found else None,
+            crack_height_mm=self.crack.height_m * 1e3,
+            load_at_first_damage_N=self.load_at_first_damage_N,
+            load_at_crack_onset_N=self.load_at_crack_onset_N,
+            valid=bool(self.validity.valid and self.strength.valid),
+            failure_mode=self.validity.mode,
+            validity_reasons=list(self.validity.reasons),
+            quasi_static_ratio=self.quasi_static_ratio,
+            quasi_static=bool(self.quasi_static_ratio < QUASI_STATIC_LIMIT),
+            rate_mm_per_s=self.bearings.get("rate_mm_per_s"),
+            steps=self.steps,
+            wall_s=self.wall_s,
+            n_spheres=self.n_spheres,
+            n_bonds=self.n_bonds,
+        )
+
+
+# ------------------------------------------------------------------------------------------ geometry
+def _beam_box(positions, radii, box=None):
+    if box is not None:
+        lo = np.asarray(box[0], float)
+        hi = np.asarray(box[1], float)
+    else:
+        lo = (positions - radii[:, None]).min(axis=0)
+        hi = (positions + radii[:, None]).max(axis=0)
+    return lo, hi
+
+
+def glued_layer(pos, rad, x, top, zone_w):
+    """Spheres of the top (bottom) layer within ±zone_w/2 of x — the YADE script's rule."""
+    cand = np.nonzero(np.abs(pos[:, 0] - x) < zone_w / 2)[0]
+    if cand.size == 0:
+        raise FlexureError(f"glued bearing: no sphere within {zone_w / 2 * 1e3:.1f} mm of x = {x * 1e3:.1f} mm")
+    if top:
+        zt = np.max(pos[cand, 2] + rad[cand])
+        return cand[pos[cand, 2] + rad[cand] > zt - rad[cand]]
+    zb = np.min(pos[cand, 2] - rad[cand])
+    return cand[pos[cand, 2] - rad[cand] < zb + rad[cand]]
+
+
+def _touching_axis_z(pos, rad, xc, R, top):
+    """z of a cylinder axis at xc that just touches the highest (top) / lowest sphere surface."""
+    dx = np.abs(pos[:, 0] - xc)
+    m = dx < R + rad
+    if not m.any():
+        raise FlexureError(f"no sphere under a bearing at x = {xc * 1e3:.1f} mm")
+    h = np.sqrt((R + rad[m]) ** 2 - dx[m] ** 2)
+    return float(np.max(pos[m, 2] + h)) if top else float(np.min(pos[m, 2] - h))
+
+
+def _near(pos, x, z, hx, hz):
+    return np.nonzero((np.abs(pos[:, 0] - x) < hx) & (np.abs(pos[:, 2] - z) < hz))[0]
+
+
+# ------------------------------------------------------------------------------------------ the run
+def run_flexure(positions, radii, params: CpmParams | None = None, config: FlexureConfig | None = None,
+                box=None, progress: bool | None = None, bond_setup=None) -> FlexureResult:
+    """Simulate a flexure test to failure.
+
+    Parameters
+    ----------
+    positions : (N, 3) sphere centres [m]; radii : (N,) [m]; the beam's axis is x, depth z.
+    params : CPM material (:class:`dem.model.cpm.CpmParams`).
+    config : :class:`FlexureConfig`.
+    box : ``(lo, hi)`` corners of the beam [m] (default: the spheres' bounding box).
+    progress : progress bar on stderr (default: when stderr is a terminal); log lines always.
+    bond_setup : optional ``bond_setup(sim, geom)`` called once after the bonds formed and before
+        the first step, to set per-bond strength (:meth:`dem.model.simulation.Simulation.set_bond_strength`,
+        ``set_bond_damage``); ``geom`` holds per-bond arrays in bond order: ``contact_x_m`` (from
+        mid-span), ``contact_y_m`` (from the front face y = lo), ``contact_z_m`` (from the bottom
+        face), ``x1_m``, ``x2_m`` (the two sphere centres' x from mid-span), and the beam's
+        ``length_m``, ``width_m``, ``depth_m``, ``span_m``, ``mean_radius_m``.
+    """
+    from dem.model.simulation import Simulation  # numba compile only when a run is asked for
+
+    params = CpmParams() if params is None else params
+    cfg = FlexureConfig() if config is None else config
+    pos0 = np.ascontiguousarray(positions, dtype=np.float64)
+    rad0 = np.ascontiguousarray(radii, dtype=np.float64)
+    if pos0.ndim != 2 or pos0.shape[1] != 3 or rad0.shape != (pos0.shape[0],):
+        raise FlexureError(f"positions must be (N, 3) and radii (N,), got {pos0.shape} and {rad0.shape}")
+    lo, hi = _beam_box(pos0, rad0, box)
+    L, B, D = hi - lo
+    xm = 0.5 * (lo[0] + hi[0])
+    span = cfg.span_mm * 1e-3
+    ls = cfg.load_span_m
+    if span >= L:
+        raise FlexureError(f"span_mm = {cfg.span_mm} is not shorter than the beam ({L * 1e3:.1f} mm)")
+    rbar = float(np.mean(rad0))
+    if cfg.dim == "2d" and np.ptp(pos0[:, 1]) > 0.5 * float(rad0.min()):
+        raise FlexureError("dim = '2d' needs a single layer of spheres in the x-z plane (pack the beam with a "
+                           f"width of one sphere diameter); these centres spread {np.ptp(pos0[:, 1]) * 1e3:.1f} mm in y")
+    t_start = time.perf_counter()
+    grav = (0.0, 0.0, -G_STANDARD) if cfg.gravity else (0.0, 0.0, 0.0)
+    sim = Simulation(pos0, rad0, params, damping=cfg.damping, dt_safety=cfg.dt_safety, gravity=grav,
+                     threads=cfg.threads)
+    ipos = sim.pos  # internal order, live arrays
+    irad = sim.rad
+    if cfg.dim == "2d":
+        sim.blocked[:] |= np.int8(2 | 8 | 32)  # y, rx, rz
+    x_sup = np.array([xm - span / 2, xm + span / 2])
+    x_nose = np.array([xm]) if ls == 0 else np.array([xm - ls / 2, xm + ls / 2])
+    rate = auto_rate_mm_per_s(params) if cfg.rate_mm_per_s is None else float(cfg.rate_mm_per_s)
+    tr, vr = ramp(rate * 1e-3, cfg.ramp_ms * 1e-3)
+    bearings = dict(x_support_m=(x_sup - xm).tolist(), x_load_m=(x_nose - xm).tolist(), loading=cfg.loading,
+                    rate_mm_per_s=rate)
+
+    # ---- bearings
+    if cfg.loading == "glued":
+        lod = np.concatenate([glued_layer(ipos, irad, x, True, cfg.glued_zone_mm * 1e-3) for x in x_nose])
+        sup = np.concatenate([glued_layer(ipos, irad, x, False, cfg.glued_zone_mm * 1e-3) for x in x_sup])
+        pub = sim.caller_index  # internal -> caller index for PrescribedGroup
+        sim.add_group(PrescribedGroup(pub[lod], (0.0, 0.0, -1.0), tr, vr, dofs="z", update_every=1, name="load"))
+        sim.add_group(PrescribedGroup(pub[sup], (0.0, 0.0, -1.0), [0.0], [0.0], dofs="z", update_every=1,
+                                      name="support"))
+        z_lod0 = float(ipos[lod, 2].mean())
+        bearings.update(n_load_spheres=int(lod.size), n_support_spheres=int(sup.size))
+        cyl = None
+    else:
+        Rs = 0.5e-3 * cfg.support_diameter_mm
+        Rn = 0.5e-3 * cfg.nose_diameter_mm
+        kn = cfg.contact_stiffness_factor * math.pi * params.young
+        kt = params.ktkn * kn
+        rows, cands = [], []
+        margin = cfg.max_crosshead_mm * 1e-3 + 2.0 * float(irad.max())
+        mu_sup = cfg.support_friction if cfg.support_friction is not None else [cfg.friction] * 2
+        for x, mu_s in zip(x_sup, mu_sup):
+            zc = _touching_axis_z(ipos, irad, x, Rs, top=False)
+            rows.append([x, zc, Rs, 0.0, 0.0, 0.0, kn, kt, mu_s])
+        for x in x_nose:
+            zc = _touching_axis_z(ipos, irad, x, Rn, top=True)
+            rows.append([x, zc, Rn, 0.0, 0.0, 0.0, kn, kt, cfg.friction])
+        cyl = np.array(rows, dtype=np.float64)
+        assert cyl.shape[1] == len(CYL_COLUMNS)
+        for c in range(cyl.shape[0]):
+            d = np.hypot(ipos[:, 0] - cyl[c, 0], ipos[:, 2] - cyl[c, 1])
+            cands.append(np.nonzero(d < cyl[c, 2] + irad + margin)[0])
+        n_sup = len(x_sup)
+        inertia = np.array([0.5 * STEEL_DENSITY * math.pi * cyl[c, 2] ** 2 * B * cyl[c, 2] ** 2
+                            for c in range(cyl.shape[0])])
+        bearings.update(support_diameter_mm=cfg.support_diameter_mm, nose_diameter_mm=cfg.nose_diameter_mm,
+                        friction=cfg.friction, support_spin=cfg.support_spin)
+
+    # ---- gauges (internal indices)
+    zbot, ztop, zmid = lo[2], hi[2], 0.5 * (lo[2] + hi[2])
+    hz = max(1.5 * rbar, 0.08 * D)
+    g_mid = _near(ipos, xm, zmid, 1.5 * rbar, hz)
+    g_sup = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in x_sup]
+    g_lp = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in x_nose]  # the beam at the load lines
+    half_gauge = max(ls / 2, D / 2)
+    bottom = ipos[:, 2] - irad < zbot + 0.5 * rbar
+    g_cl = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm - half_gauge)) < 1.5 * rbar))[0]
+    g_cr = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm + half_gauge)) < 1.5 * rbar))[0]
+    for name, g in (("mid-span yoke", g_mid), ("left support yoke", g_sup[0]), ("right support yoke", g_sup[1]),
+                    ("left bottom gauge", g_cl), ("right bottom gauge", g_cr),
+                    *(("load-point gauge", g) for g in g_lp)):
+        if g.size == 0:
+            raise FlexureError(f"no sphere found for the {name} point; the beam is too coarse for the gauges")
+    z_mid0 = ipos[g_mid, 2].mean()
+    z_sup0 = [ipos[g, 2].mean() for g in g_sup]
+    z_lp0 = [ipos[g, 2].mean() for g in g_lp]
+    gauge0 = ipos[g_cr, 0].mean() - ipos[g_cl, 0].mean()
+
+    # bond geometry for crack maps (initial contact points)
+    bp = sim.bond_pairs  # caller order; contact point x1 + (r1 - pd/2) n as Ig2_Sphere_Sphere_ScGeom
+    dvec = pos0[bp[:, 1]] - pos0[bp[:, 0]]
+    dist = np.linalg.norm(dvec, axis=1)
+    arm = rad0[bp[:, 0]] - 0.5 * (rad0[bp[:, 0]] + rad0[bp[:, 1]] - dist)
+    cp0 = pos0[bp[:, 0]] + (arm / dist)[:, None] * dvec
+    bx = cp0[:, 0] - xm
+    bz = cp0[:, 2] - zbot
+    in_span = np.abs(bx) <= span / 2
+    eps0 = params.eps0
+    if bond_setup is not None:
+        bond_setup(sim, dict(contact_x_m=bx, contact_y_m=cp0[:, 1] - lo[1], contact_z_m=bz,
+                             x1_m=pos0[bp[:, 0], 0] - xm, x2_m=pos0[bp[:, 1], 0] - xm, length_m=float(L),
+                             width_m=float(B), depth_m=float(D), span_m=span, mean_radius_m=rbar))
+
+    # ---- stepping
+    dt = sim.dt
+    rec = {k: [] for k in ("time_s", "load_N", "crosshead_m", "deflection_m", "load_point_deflection_m",
+                           "cmod_m", "support_N",
+                           "kappa_max_rel", "kinetic_J", "elastic_J", "damage_J", "plastic_J", "damping_J",
+                           "external_J")}
+    snaps_t, snaps_k, snaps_x = [], [], []
+    peak = [0.0, 0.0, 0.0]  # load, crosshead, deflection
+    state = dict(first=None, first_load=float("nan"), w_ext=0.0, last_P=0.0, last_u=0.0, qs=0.0)
+    est_steps = int(min(cfg.max_steps, (cfg.max_crosshead_mm * 1e-3 / (rate * 1e-3)
+                                        + 0.5 * cfg.ramp_ms * 1e-3) / dt))
+    snap_every = max(cfg.record_every, (est_steps // max(cfg.snapshots, 1)) // cfg.record_every * cfg.record_every)
+    tty = sys.stderr.isatty() if progress is None else bool(progress)
+    t_log = time.perf_counter()
+    step = 0
+    done = False
+    if cyl is not None:
+        from dem.kernels.roller import CYL_FIXED_FREE, CYL_FIXED_LOCKED, CYL_PRESCRIBED
+
+        # the cylinders live in the compiled step loop (Simulation.set_cylinders): supports fixed
+        # (spin locked or free by support_spin), noses moving down at the crosshead program, free spin
+        locked = [cfg.support_spin == "locked" or (cfg.support_spin == "pin-roller" and c == 0) for c in range(n_sup)]
+        kinds = [CYL_FIXED_LOCKED if lk else CYL_FIXED_FREE for lk in locked] + [CYL_PRESCRIBED] * (cyl.shape[0] - n_sup)
+        sim.set_cylinders(cyl, kinds, inertia, [sim.caller_index[c] for c in cands], tr, vr,
+                          direction=[(0.0, -1.0)] * cyl.shape[0])
+        cyl = sim.cyl  # live state
+        cyl_out = sim.cyl_reaction  # (Fx, Fz, Ty, n) on each cylinder in the last step
+    while step < cfg.max_steps and not done:
+        n_run = min(cfg.record_every - step % cfg.record_every, cfg.max_steps - step)
+        sim.run(n_run)
+        step += n_run
+        if step % cfg.record_every:
+            continue
+        # ---- measure
+        if cyl is not None:
+            P = float(cyl_out[n_sup:, 1].sum())
+            Rsum = float(-cyl_out[:n_sup, 1].sum())
+            u = float(sim.cyl_travel[n_sup])
+        else:
+            P = float(sim.force[lod, 2].sum())  # the beam pushes the load layer up
+            Rsum = float(-sim.force[sup, 2].sum())
+            u = z_lod0 - float(ipos[lod, 2].mean())
+        sup_z = 0.5 * sum(ipos[g, 2].mean() - z0 for g, z0 in zip(g_sup, z_sup0))
+        defl = -(ipos[g_mid, 2].mean() - z_mid0) + sup_z
+        # the beam's own deflection at the load lines (mid-depth, relative to the supports): the
+        # crosshead without the bearings' local indentation
+        lpd = -sum(ipos[g, 2].mean() - z0 for g, z0 in zip(g_lp, z_lp0)) / len(g_lp) + sup_z
+        cmod = (ipos[g_cr, 0].mean() - ipos[g_cl, 0].mean()) - gauge0
+        kap = sim.bonds.kappa
+        kmax = float(kap.max()) / eps0 if kap.size else 0.0
+        state["w_ext"] += 0.5 * (P + state["last_P"]) * (u - state["last_u"])
+        state["last_P"], state["last_u"] = P, u
+        en = sim.energies()
+        if state["first_load"] != state["first_load"] and kmax > 1.0:  # nan: no bond past ε0 yet
+            state["first_load"] = P
+        if state["first"] is None and kmax > cfg.open_kappa_rel:
+            # where the first macro-crack opens (κ past the open threshold): at the tension face in
+            # flexure, under a bearing in punching; mere onset damage under a roller does not count
+            b = int(np.argmax(kap))
+            state["first"] = (float(bx[b]), float(bz[b] / D), float(P))
+        for k, val in (("time_s", sim.time), ("load_N", P), ("crosshead_m", u), ("deflection_m", defl),
+                       ("load_point_deflection_m", lpd),
+                       ("cmod_m", cmod), ("support_N", Rsum), ("kappa_max_rel", kmax),
+                       ("kinetic_J", en["kinetic"]), ("elastic_J", en["elastic"]), ("damage_J", en["damage"]),
+                       ("plastic_J", en["plastic"]), ("damping_J", en["damping"]),
+                       ("external_J", state["w_ext"] if cyl is not None else en["external"])):
+            rec[k].append(val)
+        if P > peak[0]:
+            peak[:] = [P, u, defl]
+        if step % snap_every == 0:
+            snaps_t.append(sim.time)
+            snaps_k.append((kap / eps0).astype(np.float32))
+            snaps_x.append(sim.positions.astype(np.float32))
+        # stop after the peak once the load has dropped; a drop with no bond past crack onset is
+        # only believed after three times the peak's crosshead travel (contact chatter recovers)
+        dropped = (peak[0] > max(0.0, cfg.min_peak_N) and P < cfg.stop_fraction * peak[0]
+                   and u > cfg.stop_after_peak_ratio * peak[1])
+        if (dropped and (kmax >= 1.0 or u > 3.0 * peak[1])) or u > cfg.max_crosshead_mm * 1e-3:
+            done = True
+        now = time.perf_counter()
+        if tty:
+            frac = min(1.0, u / (cfg.max_crosshead_mm * 1e-3))
+            bar = "#" * int(30 * frac)
+            sys.stderr.write(f"\r[{bar:<30}] step {step} u={u * 1e3:.3f} mm P={P / 1e3:.2f} kN "
+                             f"peak={peak[0] / 1e3:.2f} kN")
+            sys.stderr.flush()
+        if now - t_log > 10.0 or done:
+            log.info("step %d t=%.4g s crosshead %.4f mm load %.1f N peak %.1f N max kappa %.2f eps0",
+                     step, sim.time, u * 1e3, P, peak[0], kmax)
+            t_log = now
+    if tty:
+        sys.stderr.write("\n")
+    wall = time.perf_counter() - t_start
+    snaps_t.append(sim.time)
+    snaps_k.append((sim.bonds.kappa / eps0).astype(np.float32))
+    snaps_x.append(sim.positions.astype(np.float32))
+    curve = {k: np.asarray(v, dtype=np.float64) for k, v in rec.items()}
+    if curve["load_N"].size == 0 or peak[0] <= 0:
+        raise FlexureError("the run recorded no load: the bearings never touched the beam")
+    # quasi-static check: kinetic / elastic energy on the rising branch above 30 % of the peak
+    ipk = int(np.argmax(curve["load_N"]))
+    rising = (np.arange(curve["load_N"].size) <= ipk) & (curve["load_N"] > 0.3 * peak[0]) & (curve["elastic_J"] > 0)
+    state["qs"] = float(np.max(curve["kinetic_J"][rising] / curve["elastic_J"][rising])) if rising.any() else float("nan")
+
+    # ---- what the lab reads
+    bs = sim.bond_state()
+    kap_rel = bs["kappa"] / eps0
+    open_mask = (kap_rel > cfg.open_kappa_rel) & in_span
+    crack = analysis.locate_main_crack(bx, bz, open_mask, 0.0, D, bin_m=2 * rbar, x_range_m=(-span / 2, span / 2))
+    frac_x = crack.x_m if crack.found else None
+    strength = analysis.flexural_strength(peak[0], span, B, D, ls, fracture_x_m=frac_x)
+    ip = int(np.argmax(curve["load_N"]))
+    k_at_peak = float(curve["kappa_max_rel"][ip])
+    validity = analysis.check_validity(
+        crack, k_at_peak, np.concatenate([x_sup, x_nose]) - xm, max(cfg.support_diameter_mm, cfg.nose_diameter_mm) * 0.5e-3
+        if cyl is not None else cfg.glued_zone_mm * 0.5e-3,
+        state["first"][0] if state["first"] else None, state["first"][1] if state["first"] else None,
+        first_crack_load_fraction=state["first"][2] / peak[0] if state["first"] and peak[0] > 0 else None)
+    snap_k = np.array(snaps_k)
+    heights = np.zeros(len(snaps_t))
+    onset = float("nan")
+    if crack.found:
+        band = (np.abs(bx - crack.x_m) < 2 * rbar) & in_span
+        for s in range(len(snaps_t)):
+            m = band & (snap_k[s] > cfg.open_kappa_rel)
+            heights[s] = float(bz[m].max()) if m.any() else 0.0
+        # crack onset: first record where a bond of the main crack's band passed ε0 —
+        # found from the snapshots' time, then the load at that time
+        first = next((s for s in range(len(snaps_t)) if np.any(snap_k[s][band] > 1.0)), None)
+        if first is not None:
+            onset = float(np.interp(snaps_t[first], curve["time_s"], curve["load_N"]))
+    geometry = dict(length_m=float(L), width_m=float(B), depth_m=float(D), span_m=span, load_span_m=ls,
+                    mid_x_m=float(xm), bottom_z_m=float(zbot), top_z_m=float(ztop))
+    return FlexureResult(
+        curve=curve, peak_load_N=peak[0], crosshead_at_peak_m=peak[1], deflection_at_peak_m=peak[2],
+        strength=strength, crack=crack, validity=validity, crack_height_m=heights,
+        snapshot_time_s=np.asarray(snaps_t), snapshot_kappa_rel=snap_k, snapshot_positions=np.array(snaps_x),
+        bond_pairs=sim.bond_pairs, bond_contact_x_m=bx, bond_contact_z_m=bz,
+        final_omega=bs["omega"], load_at_first_damage_N=state["first_load"], load_at_crack_onset_N=onset,
+        steps=sim.step_count, wall_s=wall, dt=dt, n_spheres=sim.n, n_bonds=sim.n_bonds,
+        quasi_static_ratio=float(state["qs"]), geometry=geometry, config=cfg.to_dict(),
+        params=params.as_dict(), positions0=pos0, positions=sim.positions, radii=rad0, bearings=bearings)
+
+
+# ------------------------------------------------------------------------------------------ stage I/O
+_SCALARS = ("peak_load_N", "crosshead_at_peak_m", "deflection_at_peak_m", "load_at_first_damage_N",
+            "load_at_crack_onset_N", "steps", "wall_s", "dt", "n_spheres", "n_bonds", "quasi_static_ratio")
+
+
+def write_result(res: FlexureResult, out_h5, params: dict, inputs) -> None:
+    """Write a flexure result as a ``flexure`` stage file (atomic)."""
+    import json
+
+    import stageio
+
+    with stageio.write_stage(out_h5, "flexure", params=params, inputs=inputs) as f:
+        g = f.create_group("curve")
+        for k, v in res.curve.items():
+            g[k] = v
+        f["crack/height_m"] = res.crack_height_m
+        f["crack/snapshot_time_s"] = res.snapshot_time_s
+        f.create_dataset("bonds/kappa_rel_snapshots", data=res.snapshot_kappa_rel, compression="gzip",
+                         compression_opts=4, shuffle=True)
+        f["bonds/contact_x_m"] = res.bond_contact_x_m
+        f["bonds/contact_z_m"] = res.bond_contact_z_m
+        f["bonds/final_omega"] = res.final_omega
+        f.create_dataset("spheres/positions_snapshots", data=res.snapshot_positions, compression="gzip",
+                         compression_opts=4, shuffle=True)
+        f["bonds/pairs"] = res.bond_pairs
+        f["spheres/positions0"] = res.positions0
+        f["spheres/positions"] = res.positions
+        f["spheres/radii"] = res.radii
+        for k in _SCALARS:
+            f.attrs[k] = getattr(res, k)
+        f.attrs["summary"] = json.dumps(res.summary())
+        f.attrs["strength"] = json.dumps(res.strength.to_dict())
+        f.attrs["crack"] = json.dumps(res.crack.to_dict())
+        f.attrs["validity"] = json.dumps(res.validity.to_dict())
+        f.attrs["geometry"] = json.dumps(res.geometry)
+        f.attrs["config"] = json.dumps(res.config)
+        f.attrs["material"] = json.dumps(res.params)
+        f.attrs["bearings"] = json.dumps(res.bearings)
+
+
+def read_result(path) -> dict:
+    """Read a ``flexure`` stage file: ``{"summary", "curve", "geometry", ...}`` (plain dicts/arrays)."""
+    import json
+
+    import stageio
+
+    with stageio.read_stage(path, "flexure") as f:
+        out = {k: json.loads(f.attrs[k]) for k in ("summary", "strength", "crack", "validity", "geometry",
+                                                     "config", "material", "bearings")}
+        out["curve"] = {k: f["curve"][k][...] for k in f["curve"]}
+        out["crack_height_m"] = f["crack/height_m"][...]
+        out["snapshot_time_s"] = f["crack/snapshot_time_s"][...]
+        out["bond_contact_x_m"] = f["bonds/contact_x_m"][...]
+        out["bond_contact_z_m"] = f["bonds/contact_z_m"][...]
+        out["final_omega"] = f["bonds/final_omega"][...]
+        for k in _SCALARS:
+            out[k] = f.attrs[k].item() if hasattr(f.attrs[k], "item") else f.attrs[k]
+    return out
+
+
+def plot_result(res: FlexureResult, load_png, crack_png, title: str = "") -> None:
+    """Load-deflection (crosshead and net) and the side-face crack map, PNG."""
+    from dem.io import plots
+
+    c = res.curve
+    ip = int(np.argmax(c["load_N"]))
+    s = res.summary()
+    plots.plot_load_deflection(
+        load_png,
+        [("crosshead", c["crosshead_m"], c["load_N"]), ("net mid-span deflection (yoke)", c["deflection_m"], c["load_N"])],
+        title=title or f"peak {res.peak_load_N / 1e3:.2f} kN, R = {s['flexural_strength_MPa']:.2f} MPa "
+                       f"({res.validity.mode})",
+        marks=[("peak", float(c["deflection_m"][ip]), float(c["load_N"][ip]))],
+    )
+    g = res.geometry
+    bear = res.bearings.get("x_support_m", []) + res.bearings.get("x_load_m", [])
+    plots.plot_crack_map(crack_png, res.bond_contact_x_m, res.bond_contact_z_m, res.final_omega,
+                         g["length_m"], g["depth_m"], bear, res.crack.x_m if res.crack.found else None,
+                         title=f"damage ω at the end (crack at {s['crack_x_mm'] if s['crack_x_mm'] is None else round(s['crack_x_mm'], 1)} mm from mid-span)")
+
+
+def write_vtk(res: FlexureResult, folder, frames: int | None = None) -> None:
+    """ParaView series ``beam.pvd`` of the damage snapshots: every sphere with its radius, its
+    displacement and ``damage`` = the mean ω of its bonds (bond damage lives on contacts; the
+    crack-map PNG shows the bonds themselves).  ``frames``: at most that many, evenly chosen."""
+    from pathlib import Path
+
+    from dem.model.cpm import CpmParams, damage
+    from dem.io.vtk import write_pvd, write_vtu
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    p = CpmParams(**res.params)
+    n = res.radii.size
+    i, j = res.bond_pairs[:, 0], res.bond_pairs[:, 1]
+    nb = np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
+    ns = res.snapshot_time_s.size
+    pick = range(ns) if not frames or frames >= ns else np.unique(np.linspace(0, ns - 1, frames).round().astype(int))
+    items = []
+    for k in pick:
+        w = damage(p, res.snapshot_kappa_rel[k].astype(np.float64) * p.eps0)
+        wsum = np.bincount(i, weights=w, minlength=n) + np.bincount(j, weights=w, minlength=n)
+        x = res.snapshot_positions[k].astype(np.float64)
+        name = f"beam_{k:04d}.vtu"
+        write_vtu(folder / name, x, {"radius": res.radii, "displacement": x - res.positions0,
+                                     "damage": wsum / np.maximum(nb, 1)})
+        items.append((float(res.snapshot_time_s[k]), name))
+    write_pvd(folder / "beam.pvd", items)
+
+
+def run_stage(packing_h5, out_h5, material: dict | None = None, config: dict | None = None,
+              load_png=None, crack_png=None, vtk_dir=None, material_h5=None) -> FlexureResult:
+    """The flexure stage: packing file in, flexure file (+ PNGs, + optional VTK) out.
+
+    material : CPM parameters by :class:`dem.model.cpm.CpmParams` field name (SI), overriding defaults
+        (and a calibration file's values when ``material_h5`` is given).
+    """
+    from dem.geometry.packing import read_packing
+
+    pk = read_packing(packing_h5)
+    mat = {}
+    inputs = [packing_h5]
+    if material_h5 is not None:
+        import json
+
+        import stageio
+
+        with stageio.read_stage(material_h5) as f:
+            mat.update(json.loads(f.attrs["cpm_params"]))
+        inputs.append(material_h5)
+    mat.update(material or {})
+    params = CpmParams.from_dict(mat)
+    cfg = config_from_dict(config)
+    lo, hi = pk.shape.bounds()
+    res = run_flexure(pk.positions, pk.radii, params, cfg, box=(lo, hi))
+    write_result(res, out_h5, params=dict(material=params.as_dict(), config=cfg.to_dict()), inputs=inputs)
+    if load_png and crack_png:
+        plot_result(res, load_png, crack_png)
+    if vtk_dir:
+        write_vtk(res, vtk_dir)
+    return res

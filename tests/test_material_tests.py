@@ -49,8 +49,11 @@ def test_elastic_E_proportional_to_young_exactly(small_prism):
     a = material_tests.uniaxial_test(pos, rad, p, "elastic")
     b = material_tests.uniaxial_test(pos, rad, replace(p, young=2 * p.young, sigma_t=2 * p.sigma_t), "elastic")
     assert a.steps == b.steps
-    assert b.E / a.E == pytest.approx(2.0, rel=1e-9)
-    assert b.nu == pytest.approx(a.nu, rel=1e-6)  # same up to rounding (dt differs by sqrt 2)
+    # similar runs in exact arithmetic (forces x2, dt / sqrt 2); in floating point dt is rounded and
+    # the Cundall damping's sign switches on rounding-level differences, so the stresses agree to
+    # ~1e-6 (measured: ratio 1.99999902 .. 2.00000262 along the curve, E ratio 2.0000013)
+    assert b.E / a.E == pytest.approx(2.0, rel=1e-5)
+    assert b.nu == pytest.approx(a.nu, rel=1e-5)  # same up to rounding (measured 1.9e-6 apart)
     # nu depends on ktkn: a stiffer shear spring lowers it (isotropic-assembly estimate (1-a)/(4+a))
     c = material_tests.uniaxial_test(pos, rad, replace(p, ktkn=0.4), "elastic")
     assert c.nu < a.nu - 0.02

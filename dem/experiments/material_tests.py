@@ -204,7 +204,7 @@ def _damaged_fraction(sim, eps0):
     return float(np.mean(k > eps0)) if k.size else 0.0
 
 
-def _run_guarded(sim, max_steps, rec, every, _unused, rows, col):
+def _run_guarded(sim, max_steps, rec, every, rows, col):
     """Run the loading; a solver failure after the peak (stress below 90 % of the peak) ends the
     test with the peak known and is reported in the result (``solver_abort``); before the peak it
     is re-raised."""
@@ -241,6 +241,47 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
     the first sphere of each group, ``originalLength``).
     """
     params = CpmParams() if params is None else params
+    pos, rad = _check_spheres(positions, radii)
+    rate, elastic_strain = _check_uniaxial(test, axis, cross_section, platen_restraint, params, rate, elastic_strain)
+    sign = 1.0 if test == "tension" else -1.0
+    lat = [a for a in range(3) if a != axis]
+    lo_b = np.min(pos - rad[:, None], axis=0)
+    hi_b = np.max(pos + rad[:, None], axis=0)
+    area = _cross_section_area(hi_b - lo_b, lat, cross_section) if area is None else area
+    if not area > 0:
+        raise MaterialTestError(f"area must be > 0, got {area!r}")
+    neg, top = _platen_ids(pos, rad, axis, dist_factor, platens)
+    z_neg0 = float(pos[neg, axis].mean())
+    z_top0 = float(pos[top, axis].mean())
+    L0 = z_top0 - z_neg0
+    Lg = L0 if gauge_length is None else float(gauge_length)
+    if not Lg > 0:
+        raise MaterialTestError(f"gauge_length must be > 0, got {gauge_length!r}")
+    sim = Simulation(pos, rad, params, damping=damping, dt_safety=dt_safety, threads=threads)
+    _load_platens(sim, pos, axis, sign, neg, top, z_neg0, z_top0, 0.5 * rate * Lg, platen_restraint, set_speeds)
+    gauges = _Gauges(sim, pos, rad, axis, lat, lo_b, hi_b, z_neg0, z_top0, cross_section)
+    rec = _UniaxialRecorder(sim, test, axis, sign, area, L0, Lg, gauges, elastic_strain, stop_ratio, min_records,
+                            max_strain, sim.internal_index(top), sim.internal_index(neg))
+
+    t0 = time.perf_counter()
+    steps, abort = _run_guarded(sim, max_steps, rec, record_every, rec.rows, 2)
+    wall = time.perf_counter() - t0
+    a = np.array(rec.rows, float).reshape(-1, 5)
+    t_s, strain, stress, latr, gst = a.T
+    ip = int(np.argmax(stress))
+    E, nu = _elastic_constants(test, strain, stress, latr, gst)
+    curve = dict(time_s=t_s, strain=strain, stress=stress, lateral_strain=latr, axial_strain_gauge=gst)
+    return UniaxialResult(test=test, E=E, nu=nu, peak_stress=float(stress[ip]), strain_at_peak=float(strain[ip]),
+                          curve=curve, steps=int(steps), wall_s=wall, n_spheres=int(pos.shape[0]),
+                          n_bonds=int(sim.n_bonds), area=float(area), length0=float(L0), rate=float(rate),
+                          n_platen=(int(neg.size), int(top.size)), platen_restraint=platen_restraint,
+                          damaged_fraction=_damaged_fraction(sim, params.eps0),
+                          solver_abort=abort or ("stopped: stress rose above the first peak after softening"
+                                                 if rec.rose_again else ""))
+
+
+def _check_uniaxial(test, axis, cross_section, platen_restraint, params, rate, elastic_strain):
+    """Validated (strain rate [1/s], elastic-test end strain or None) of :func:`uniaxial_test`."""
     if test not in ("compression", "tension", "elastic"):
         raise MaterialTestError(f"test: expected compression, tension or elastic, got {test!r}")
     if axis not in (0, 1, 2):
@@ -249,129 +290,142 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
         raise MaterialTestError(f"cross_section: expected box or cylinder, got {cross_section!r}")
     if platen_restraint not in PLATENS:
         raise MaterialTestError(f"platen_restraint: expected one of {', '.join(PLATENS)}, got {platen_restraint!r}")
-    pos, rad = _check_spheres(positions, radii)
     if rate is None:
         rate = default_rate(test, params)
     if not (rate > 0 and math.isfinite(rate)):
         raise MaterialTestError(f"rate: must be a finite strain rate > 0 [1/s], got {rate!r}")
-    sign = 1.0 if test == "tension" else -1.0
     if test == "elastic":
         elastic_strain = 0.3 * params.eps0 if elastic_strain is None else float(elastic_strain)
         if not elastic_strain > 0:
             raise MaterialTestError("elastic_strain must be > 0")
-    lat = [a for a in range(3) if a != axis]
-    lo_b = np.min(pos - rad[:, None], axis=0)
-    hi_b = np.max(pos + rad[:, None], axis=0)
-    ext = hi_b - lo_b
-    if area is None:
-        if cross_section == "box":
-            area = float(ext[lat[0]] * ext[lat[1]])
-        else:
-            area = float(math.pi * 0.25 * (0.5 * (ext[lat[0]] + ext[lat[1]])) ** 2)
-    if not area > 0:
-        raise MaterialTestError(f"area must be > 0, got {area!r}")
+    return rate, elastic_strain
 
+
+def _cross_section_area(ext, lat, cross_section) -> float:
+    """The loaded section [m²] from the bounding-box extents: the box section, or π D²/4 of a
+    cylinder whose D is the mean lateral extent."""
+    if cross_section == "box":
+        return float(ext[lat[0]] * ext[lat[1]])
+    return float(math.pi * 0.25 * (0.5 * (ext[lat[0]] + ext[lat[1]])) ** 2)
+
+
+def _platen_ids(pos, rad, axis, dist_factor, platens):
+    """(negative, positive) platen sphere ids: YADE's extreme-layer rule, or the given pair."""
     if platens is None:
         neg, top = extreme_ids(pos, rad, axis, dist_factor)
     else:
         neg, top = (np.asarray(platens[0], np.int64), np.asarray(platens[1], np.int64))
     if neg.size == 0 or top.size == 0 or np.intersect1d(neg, top).size:
         raise MaterialTestError("platen layers are empty or overlap: the specimen is too short")
-    z_neg0 = float(pos[neg, axis].mean())
-    z_top0 = float(pos[top, axis].mean())
-    L0 = z_top0 - z_neg0
-    Lg = L0 if gauge_length is None else float(gauge_length)
-    if not Lg > 0:
-        raise MaterialTestError(f"gauge_length must be > 0, got {gauge_length!r}")
-    v_half = 0.5 * rate * Lg
+    return neg, top
+
+
+def _load_platens(sim, pos, axis, sign, neg, top, z_neg0, z_top0, v_half, platen_restraint, set_speeds):
+    """Both platen layers move apart (tension) or together at ``v_half`` each; with
+    ``set_speeds`` the specimen starts with the matching linear velocity field (no impact)."""
     d = np.zeros(3)
     d[axis] = sign
-    sim = Simulation(pos, rad, params, damping=damping, dt_safety=dt_safety, threads=threads)
     pd = "xyz"[axis] if platen_restraint == "free" else "xyz"  # fixed: lateral DOFs held too
     sim.add_group(PrescribedGroup(top, tuple(d), [0.0], [v_half], dofs=pd, name="platen+"))
     sim.add_group(PrescribedGroup(neg, tuple(-d), [0.0], [v_half], dofs=pd, name="platen-"))
     if set_speeds:
         zc = 0.5 * (z_top0 + z_neg0)
         v = np.zeros_like(pos)
-        v[:, axis] = sign * (2.0 * v_half / L0) * (pos[:, axis] - zc)
+        v[:, axis] = sign * (2.0 * v_half / (z_top0 - z_neg0)) * (pos[:, axis] - zc)
         v[top, axis] = sign * v_half
         v[neg, axis] = -sign * v_half
         sim.set_velocities(v)
-    i_top = sim.internal_index(top)
-    i_neg = sim.internal_index(neg)
 
-    # lateral and gauge sphere sets: middle half of the height
-    zmid_lo = z_neg0 + 0.25 * L0
-    zmid_hi = z_top0 - 0.25 * L0
-    mid = (pos[:, axis] > zmid_lo) & (pos[:, axis] < zmid_hi)
-    faces = []
-    if cross_section == "box":
-        for a in lat:
-            fm = np.nonzero(mid & (pos[:, a] - rad < lo_b[a] + rad))[0]
-            fp = np.nonzero(mid & (pos[:, a] + rad > hi_b[a] - rad))[0]
-            if fm.size and fp.size:
-                faces.append((a, sim.internal_index(fm), sim.internal_index(fp)))
-        radial = None
-    else:
-        c = 0.5 * (lo_b + hi_b)
-        rr = np.hypot(pos[:, lat[0]] - c[lat[0]], pos[:, lat[1]] - c[lat[1]])
-        R = 0.25 * (ext[lat[0]] + ext[lat[1]])
-        sel = np.nonzero(mid & (rr + rad > R - rad))[0]
-        radial = (sim.internal_index(sel), c) if sel.size else None
-    g_lo = np.nonzero(np.abs(pos[:, axis] - (z_neg0 + 0.25 * L0)) < rad)[0]
-    g_hi = np.nonzero(np.abs(pos[:, axis] - (z_top0 - 0.25 * L0)) < rad)[0]
-    gauge = (sim.internal_index(g_lo), sim.internal_index(g_hi)) if g_lo.size and g_hi.size else None
-    p0 = sim.pos.copy()
 
-    def lateral(P):
+class _Gauges:
+    """The lateral strain (faces of a prism, or the mantle of a cylinder) and the axial gauge
+    strain, both over the middle half of the height, from the simulation's internal positions."""
+
+    def __init__(self, sim, pos, rad, axis, lat, lo_b, hi_b, z_neg0, z_top0, cross_section):
+        self.axis, self.lat = axis, lat
+        L0 = z_top0 - z_neg0
+        mid = (pos[:, axis] > z_neg0 + 0.25 * L0) & (pos[:, axis] < z_top0 - 0.25 * L0)
+        self.faces = []
+        self.radial = None
+        if cross_section == "box":
+            for a in lat:
+                fm = np.nonzero(mid & (pos[:, a] - rad < lo_b[a] + rad))[0]
+                fp = np.nonzero(mid & (pos[:, a] + rad > hi_b[a] - rad))[0]
+                if fm.size and fp.size:
+                    self.faces.append((a, sim.internal_index(fm), sim.internal_index(fp)))
+        else:
+            c = 0.5 * (lo_b + hi_b)
+            ext = hi_b - lo_b
+            rr = np.hypot(pos[:, lat[0]] - c[lat[0]], pos[:, lat[1]] - c[lat[1]])
+            R = 0.25 * (ext[lat[0]] + ext[lat[1]])
+            sel = np.nonzero(mid & (rr + rad > R - rad))[0]
+            self.radial = (sim.internal_index(sel), c) if sel.size else None
+        g_lo = np.nonzero(np.abs(pos[:, axis] - (z_neg0 + 0.25 * L0)) < rad)[0]
+        g_hi = np.nonzero(np.abs(pos[:, axis] - (z_top0 - 0.25 * L0)) < rad)[0]
+        self.gauge = (sim.internal_index(g_lo), sim.internal_index(g_hi)) if g_lo.size and g_hi.size else None
+        self.p0 = sim.pos.copy()
+
+    def lateral(self, P) -> float:
+        p0, lat = self.p0, self.lat
         vals = []
-        for a, fm, fp in faces:
+        for a, fm, fp in self.faces:
             w0 = p0[fp, a].mean() - p0[fm, a].mean()
             vals.append((P[fp, a].mean() - P[fm, a].mean()) / w0 - 1.0)
-        if radial is not None:
-            ids, c = radial
+        if self.radial is not None:
+            ids, c = self.radial
             r0 = np.hypot(p0[ids, lat[0]] - c[lat[0]], p0[ids, lat[1]] - c[lat[1]])
             r1 = np.hypot(P[ids, lat[0]] - c[lat[0]], P[ids, lat[1]] - c[lat[1]])
             vals.append(r1.mean() / r0.mean() - 1.0)
         return float(np.mean(vals)) if vals else float("nan")
 
-    def gauge_strain(P):
-        if gauge is None:
+    def axial(self, P) -> float:
+        if self.gauge is None:
             return float("nan")
-        a0 = p0[gauge[1], axis].mean() - p0[gauge[0], axis].mean()
-        return float((P[gauge[1], axis].mean() - P[gauge[0], axis].mean()) / a0 - 1.0)
+        p0, ax, (lo, hi) = self.p0, self.axis, self.gauge
+        a0 = p0[hi, ax].mean() - p0[lo, ax].mean()
+        return float((P[hi, ax].mean() - P[lo, ax].mean()) / a0 - 1.0)
 
-    rows = []
-    soft = [None, False]  # index of the first record below 80 % of the peak; spurious rise seen
 
-    def rec(s):
-        P = s.pos
-        e = (P[i_top, axis].mean() - P[i_neg, axis].mean() - L0) / Lg
-        f_top = s.force[i_top, axis].sum()
-        f_neg = s.force[i_neg, axis].sum()
-        stress = 0.5 * (f_neg - f_top) / area      # > 0 in tension
-        rows.append((s.time, sign * e, sign * stress, sign * lateral(P), sign * gauge_strain(P)))
-        if test == "elastic":
-            return abs(e) >= elastic_strain
+class _UniaxialRecorder:
+    """Called every ``record_every`` steps: appends (time, strain, stress, lateral strain, gauge
+    strain), signed so that the test's own direction is positive, and says when to stop: the
+    elastic strain reached; the stress down to ``stop_ratio`` of its peak; ``max_strain``; or a
+    rise above the first peak after softening below 80 % of it — not the material's response
+    (seen with the solver's lost-contact failure): the test ends at the softening."""
+
+    def __init__(self, sim, test, axis, sign, area, L0, Lg, gauges, elastic_strain, stop_ratio, min_records,
+                 max_strain, i_top, i_neg):
+        self.test, self.axis, self.sign, self.area, self.L0, self.Lg = test, axis, sign, area, L0, Lg
+        self.gauges, self.elastic_strain, self.stop_ratio = gauges, elastic_strain, stop_ratio
+        self.min_records, self.max_strain, self.i_top, self.i_neg = min_records, max_strain, i_top, i_neg
+        self.rows = []
+        self.first_soft = None  # index of the first record below 80 % of the peak
+        self.rose_again = False
+
+    def __call__(self, s) -> bool:
+        P, ax, sign, rows = s.pos, self.axis, self.sign, self.rows
+        e = (P[self.i_top, ax].mean() - P[self.i_neg, ax].mean() - self.L0) / self.Lg
+        f_top = s.force[self.i_top, ax].sum()
+        f_neg = s.force[self.i_neg, ax].sum()
+        stress = 0.5 * (f_neg - f_top) / self.area      # > 0 in tension
+        rows.append((s.time, sign * e, sign * stress, sign * self.gauges.lateral(P), sign * self.gauges.axial(P)))
+        if self.test == "elastic":
+            return abs(e) >= self.elastic_strain
         ext_s = max(r[2] for r in rows)
-        if ext_s > 0 and rows[-1][2] < stop_ratio * ext_s and len(rows) > min_records:
+        if ext_s > 0 and rows[-1][2] < self.stop_ratio * ext_s and len(rows) > self.min_records:
             return True
-        # a rise above the first peak after softening below 80 % of it is not the material's
-        # response (seen with the solver's lost-contact failure): end the test at the softening
-        if soft[0] is None and ext_s > 0 and rows[-1][2] < 0.8 * ext_s:
-            soft[0] = len(rows) - 1
-        if soft[0] is not None and rows[-1][2] > max(r[2] for r in rows[: soft[0] + 1]):
+        if self.first_soft is None and ext_s > 0 and rows[-1][2] < 0.8 * ext_s:
+            self.first_soft = len(rows) - 1
+        if self.first_soft is not None and rows[-1][2] > max(r[2] for r in rows[: self.first_soft + 1]):
             rows.pop()
-            soft[1] = True
+            self.rose_again = True
             return True
-        return abs(e) > max_strain
+        return abs(e) > self.max_strain
 
-    t0 = time.perf_counter()
-    steps, abort = _run_guarded(sim, max_steps, rec, record_every, None, rows, 2)
-    wall = time.perf_counter() - t0
-    a = np.array(rows, float).reshape(-1, 5)
-    t_s, strain, stress, latr, gst = a.T
-    ip = int(np.argmax(stress))
+
+def _elastic_constants(test, strain, stress, latr, gst):
+    """(E [Pa], ν) of a uniaxial curve: the elastic test fits the part above 30 % of its end
+    strain; a test to failure fits E by :func:`fit_slope` and ν over 10–40 % of the peak stress."""
     if test == "elastic":
         m = strain > 0.3 * strain.max()
         E = float(np.polyfit(strain[m], stress[m], 1)[0]) if m.sum() >= 2 else float("nan")
@@ -381,14 +435,7 @@ def uniaxial_test(positions, radii, params: CpmParams | None = None, test: str =
         E = fit_slope(strain, stress)
         m = _window(stress, 0.1, 0.4) & np.isfinite(gst) & np.isfinite(latr)
         nu = float(-np.polyfit(gst[m], latr[m], 1)[0]) if m.sum() >= 2 else float("nan")
-    curve = dict(time_s=t_s, strain=strain, stress=stress, lateral_strain=latr, axial_strain_gauge=gst)
-    return UniaxialResult(test=test, E=E, nu=nu, peak_stress=float(stress[ip]), strain_at_peak=float(strain[ip]),
-                          curve=curve, steps=int(steps), wall_s=wall, n_spheres=int(pos.shape[0]),
-                          n_bonds=int(sim.n_bonds), area=float(area), length0=float(L0), rate=float(rate),
-                          n_platen=(int(neg.size), int(top.size)), platen_restraint=platen_restraint,
-                          damaged_fraction=_damaged_fraction(sim, params.eps0),
-                          solver_abort=abort or ("stopped: stress rose above the first peak after softening"
-                                                 if soft[1] else ""))
+    return E, nu
 
 
 def splitting_test(positions, radii, params: CpmParams | None = None, *, rate: float | None = None,
@@ -447,7 +494,7 @@ def splitting_test(positions, radii, params: CpmParams | None = None, *, rate: f
         return dx / D > max_strain
 
     t0 = time.perf_counter()
-    steps, abort = _run_guarded(sim, max_steps, rec, record_every, None, rows, 2)
+    steps, abort = _run_guarded(sim, max_steps, rec, record_every, rows, 2)
     wall = time.perf_counter() - t0
     a = np.array(rows, float).reshape(-1, 3)
     ip = int(np.argmax(a[:, 2]))

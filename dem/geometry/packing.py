@@ -529,9 +529,31 @@ def pack(shape, sizes, seed: int = 0, *, solid_fraction: float | None = None, to
     if not (0 < tol < 0.5):
         raise PackingError(f"tol: must be in (0, 0.5), got {tol!r}")
     rng = np.random.default_rng(int(seed))
-    spec = None
-    if isinstance(sizes, (UniformSizes, GradedSizes)):
-        spec = sizes
+    spec = sizes if isinstance(sizes, (UniformSizes, GradedSizes)) else None
+    radii, phi = _radii_to_pack(shape, sizes, spec, solid_fraction, max_spheres, rng)
+    radii = radii[np.argsort(-radii, kind="stable")]
+    n0 = radii.size
+    pos, radii, steps, rebuilds, n_removed = _relax(shape, radii, rng, tol, grow_from, n_growth, max_steps,
+                                                   max_removed_frac, skin, stall_window, phi, verbose)
+    positions = shape.project(pos, radii)
+    metrics = packing_metrics(positions, radii, shape, spec)
+    if metrics["max_overlap_rel"] >= tol or metrics["n_outside"]:  # pragma: no cover - guard of the contract
+        raise PackingError(f"relaxation ended with overlap {metrics['max_overlap_rel']:.2e} / "
+                           f"{metrics['n_outside']} spheres outside; report this with the seed {seed}")
+    metrics.update(seconds=time.perf_counter() - t0, steps=int(steps), neighbour_rebuilds=int(rebuilds),
+                   n_removed=int(n_removed), target_solid_fraction=float(phi))
+    params = {"shape": shape.to_dict(), "seed": int(seed), "tol": tol, "grow_from": grow_from,
+              "n_growth": n_growth, "max_steps": max_steps,
+              "sizes": spec.describe() if spec is not None else {"kind": "explicit", "n": int(n0)},
+              "size_summary": spec.summary(shape.volume, phi) if spec is not None else None,
+              "target_solid_fraction": float(phi)}
+    return Packing(positions=positions, radii=radii, shape=shape, seed=int(seed), metrics=metrics, params=params)
+
+
+def _radii_to_pack(shape, sizes, spec, solid_fraction, max_spheres, rng):
+    """(radii [m], solid fraction) to pack: drawn from the size spec for the target solid
+    fraction of the shape's volume, or the given radii; validated against the container."""
+    if spec is not None:
         phi = default_solid_fraction(spec) if solid_fraction is None else float(solid_fraction)
         if not (0 < phi < 0.9):
             raise PackingError(f"solid_fraction: must be in (0, 0.9), got {phi!r}")
@@ -555,11 +577,16 @@ def pack(shape, sizes, seed: int = 0, *, solid_fraction: float | None = None, to
         raise PackingError("no spheres to pack (the container is too small for the size spec)")
     if phi >= 0.9:
         raise PackingError(f"solid fraction {phi:.3f} cannot be packed")
-    order = np.argsort(-radii, kind="stable")
-    radii = radii[order]
-    n0 = radii.size
+    return radii, phi
 
-    # normalised units
+
+def _relax(shape, radii, rng, tol, grow_from, n_growth, max_steps, max_removed_frac, skin, stall_window, phi,
+           verbose):
+    """Grow the spheres (sorted large to small) from ``grow_from`` of their size in ``n_growth``
+    FIRE stages (in units of the mean radius); in the last stage, where the overlap stalls above
+    ``tol``, remove the most overlapped spheres.  Returns (positions [m] before projection into
+    the shape, the radii kept [m], FIRE steps, neighbour-list rebuilds, spheres removed)."""
+    n0 = radii.size
     rref = float(np.mean(radii))
     lo, hi = shape.bounds()
     sp = shape.params() / rref
@@ -600,20 +627,7 @@ def pack(shape, sizes, seed: int = 0, *, solid_fraction: float | None = None, to
             keep = np.ones(r_k.size, bool)
             keep[worst] = False
             pos, r_k, rad_n, idx = np.ascontiguousarray(pos[keep]), r_k[keep], rad_n[keep], idx[keep]
-    radii = radii[idx]
-    positions = shape.project(pos * rref, radii)
-    metrics = packing_metrics(positions, radii, shape, spec)
-    if metrics["max_overlap_rel"] >= tol or metrics["n_outside"]:  # pragma: no cover - guard of the contract
-        raise PackingError(f"relaxation ended with overlap {metrics['max_overlap_rel']:.2e} / "
-                           f"{metrics['n_outside']} spheres outside; report this with the seed {seed}")
-    metrics.update(seconds=time.perf_counter() - t0, steps=int(steps), neighbour_rebuilds=int(rebuilds),
-                   n_removed=int(n_removed), target_solid_fraction=float(phi))
-    params = {"shape": shape.to_dict(), "seed": int(seed), "tol": tol, "grow_from": grow_from,
-              "n_growth": n_growth, "max_steps": max_steps,
-              "sizes": spec.describe() if spec is not None else {"kind": "explicit", "n": int(n0)},
-              "size_summary": spec.summary(shape.volume, phi) if spec is not None else None,
-              "target_solid_fraction": float(phi)}
-    return Packing(positions=positions, radii=radii, shape=shape, seed=int(seed), metrics=metrics, params=params)
+    return pos * rref, radii[idx], steps, rebuilds, n_removed
 
 
 # --------------------------------------------------------------------------- stage files

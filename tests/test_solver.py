@@ -269,12 +269,16 @@ def test_prescribed_group_moves_together_and_ramps():
 
 
 def test_two_bond_kernel_is_generated_from_the_contact_pass():
-    """_bond_pass2 is _contact_pass written for two bonds at a time; it must stay in sync."""
+    """_bond_pass2 is the function of the module generated from _contact_pass's source at
+    import, not a copy kept in a source file."""
+    import ast
+    import inspect
+    from pathlib import Path
     import dem.kernels.integrate as K
-    src = open(K.__file__).read()
-    gen = K._interleaved_source(src)
-    i = src.index('@numba.njit(cache=True, parallel=True, error_model="numpy")\ndef _bond_pass2')
-    assert src[i:i + len(gen)] == gen
+    src = Path(K.__file__).read_text()
+    f = Path(inspect.getsourcefile(K._bond_pass2.py_func))
+    assert f != Path(K.__file__) and f.read_text() == K._interleaved_source(src)
+    assert "_bond_pass2" not in [n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)]
 
 
 def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
@@ -298,14 +302,15 @@ def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
              "w_n", "w_pl", "out", "cohesive", "active", "f_eps0", "f_c0")
     b.f_eps0[:] = rng.uniform(0.5, 1.5, nb)  # per-bond strength factors are honoured by both kernels
     b.f_c0[:] = rng.uniform(0.5, 1.5, nb)
-    mats = (P.young, P.shear_modulus, P.tan_phi, P.sigma_t, P.eps0, P.eps_f, P.eps_soft, P.rel_kn_soft)
     m = nb - nb % 2
     for kernel in (_contact_pass, _bond_pass2):
         st = {k: getattr(b, k).copy() for k in names}
-        kernel(b.i, b.j, sim.pos, sim.vel, sim.angvel, sim.rad, sim.dt, *[st[k] for k in names[:-2]], True,
-               st["f_eps0"], st["f_c0"], *mats)
+        rec = b.record()._replace(use_f=True, **st)
         if kernel is _contact_pass:
+            kernel(rec, 0, nb, sim._particles(), sim.dt, sim._material())
             ref = st
+        else:
+            kernel(rec, sim._particles(), sim.dt, sim._material())
     for k in names:
         np.testing.assert_array_equal(st[k][:m], ref[k][:m], err_msg=k)
     assert np.any(ref["omega"][:m] > 0) and np.any(ref["eps_tpl"][:m] != 0)  # damage and slip were exercised

@@ -1,12 +1,14 @@
 """The time-step kernels of the bonded-sphere solver (numba; private to the package).
 
 One step in YADE's engine order is described in :mod:`dem.model.simulation`, which owns the
-state and calls :func:`_run_steps`.  Plain arrays in; no validation, no I/O.
+state, builds the records of :mod:`dem.kernels.state` and calls :func:`_run_steps`.  Plain
+arrays in (grouped in named tuples); no validation, no I/O.
 
 * :func:`_contact_pass` — the geometry and force of every contact in a range (bonds or Verlet
   candidates), each writing its own row;
-* :func:`_bond_pass2` — the same for cohesive bonds, two interleaved per iteration (generated
-  from :func:`_contact_pass` by :func:`_interleaved_source`);
+* :func:`_bond_pass2` — the same for cohesive bonds, two interleaved per iteration, generated
+  from :func:`_contact_pass`'s source at import (:func:`_interleaved_source`,
+  :func:`_load_bond_pass2`), so the law has one source;
 * :func:`_run_steps` — the step loop: rollers (:mod:`dem.kernels.roller`), contacts, the
   per-sphere sums in a fixed CSR order (bit-identical for any thread count), Newton/Cundall
   integration, the speed programs of prescribed groups and the Verlet-list rebuild test.
@@ -14,6 +16,8 @@ state and calls :func:`_run_steps`.  Plain arrays in; no validation, no I/O.
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -26,16 +30,48 @@ from dem.kernels.roller import _step_cylinders
 # kernels
 # ----------------------------------------------------------------------------------------------
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _contact_pass(ci, cj, pos, vel, angvel, rad, dt,
-                  L0, refpd, area, nrm, eps_t, eps_tpl, eps_npl, eps_n, sig_n, kappa, omega,
-                  w_n, w_pl, out, cohesive, active, use_f, f_eps0, f_c0,
-                  E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft):
-    """Geometry + CPM law + force row of every contact ``c`` (spheres ci[c], cj[c]); each
-    iteration writes only its own rows, so the pass is race-free.  ``f_eps0[c]`` multiplies the
-    contact's ε0 and εf, ``f_c0[c]`` its cohesion c0 (per-bond strength), read only when ``use_f``
-    (without factors the law gets the material's scalars; factors of exactly 1 give the same
-    bits either way, x·1.0 = x in IEEE arithmetic)."""
-    for c in prange(ci.shape[0]):
+def _contact_pass(C, lo, hi, P, dt, M):
+    """Geometry + CPM law + force row of contacts ``lo <= c < hi`` of ``C``
+    (:class:`~dem.kernels.state.Contacts`; spheres C.i[c], C.j[c] of ``P``,
+    :class:`~dem.kernels.state.Particles`; material ``M``, :class:`~dem.kernels.state.Material`);
+    each iteration writes only its own rows, so the pass is race-free.  ``C.f_eps0[c]``
+    multiplies the contact's ε0 and εf, ``C.f_c0[c]`` its cohesion c0 (per-bond strength), read
+    only when ``C.use_f`` (without factors the law gets the material's scalars; factors of
+    exactly 1 give the same bits either way, x·1.0 = x in IEEE arithmetic)."""
+    ci = C.i
+    cj = C.j
+    L0 = C.L0
+    refpd = C.refpd
+    area = C.area
+    nrm = C.nrm
+    eps_t = C.eps_t
+    eps_tpl = C.eps_tpl
+    eps_npl = C.eps_npl
+    eps_n = C.eps_n
+    sig_n = C.sig_n
+    kappa = C.kappa
+    omega = C.omega
+    w_n = C.w_n
+    w_pl = C.w_pl
+    out = C.out
+    cohesive = C.cohesive
+    active = C.active
+    use_f = C.use_f
+    f_eps0 = C.f_eps0
+    f_c0 = C.f_c0
+    pos = P.pos
+    vel = P.vel
+    angvel = P.angvel
+    rad = P.rad
+    E = M.E
+    G = M.G
+    tan_phi = M.tan_phi
+    c0 = M.c0
+    eps0 = M.eps0
+    epsf = M.epsf
+    eps_soft = M.eps_soft
+    rel_kn_soft = M.rel_kn_soft
+    for c in prange(lo, hi):
         i = ci[c]
         j = cj[c]
         dx = pos[j, 0] - pos[i, 0]
@@ -172,218 +208,6 @@ def _contact_pass(ci, cj, pos, vel, angvel, rad, dt,
         out[c, 7] = r2 - 0.5 * pd
 
 
-@numba.njit(cache=True, parallel=True, error_model="numpy")
-def _bond_pass2(ci, cj, pos, vel, angvel, rad, dt,
-                L0, refpd, area, nrm, eps_t, eps_tpl, eps_npl, eps_n, sig_n, kappa, omega,
-                w_n, w_pl, out, cohesive, active, use_f, f_eps0, f_c0,
-                E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft):
-    """:func:`_contact_pass` for cohesive bonds only (always active), two bonds per iteration
-    with their statements interleaved (the same operations, so bit-identical): the loop body is
-    latency-bound, and two independent chains side by side keep the core busy.  Generated from
-    :func:`_contact_pass` (the law is the same, one place); handles bonds 0 .. 2*(n//2)-1."""
-    for q in prange(ci.shape[0] // 2):
-        c_a = 2 * q
-        c_b = 2 * q + 1
-        i_a = ci[c_a]
-        i_b = ci[c_b]
-        j_a = cj[c_a]
-        j_b = cj[c_b]
-        dx_a = pos[j_a, 0] - pos[i_a, 0]
-        dx_b = pos[j_b, 0] - pos[i_b, 0]
-        dy_a = pos[j_a, 1] - pos[i_a, 1]
-        dy_b = pos[j_b, 1] - pos[i_b, 1]
-        dz_a = pos[j_a, 2] - pos[i_a, 2]
-        dz_b = pos[j_b, 2] - pos[i_b, 2]
-        d_a = math.sqrt(dx_a * dx_a + dy_a * dy_a + dz_a * dz_a)
-        d_b = math.sqrt(dx_b * dx_b + dy_b * dy_b + dz_b * dz_b)
-        inv_d_a = 1.0 / d_a
-        inv_d_b = 1.0 / d_b
-        n0_a = dx_a * inv_d_a
-        n0_b = dx_b * inv_d_b
-        n1_a = dy_a * inv_d_a
-        n1_b = dy_b * inv_d_b
-        n2_a = dz_a * inv_d_a
-        n2_b = dz_b * inv_d_b
-        r1_a = rad[i_a]
-        r1_b = rad[i_b]
-        r2_a = rad[j_a]
-        r2_b = rad[j_b]
-        pd_a = r1_a + r2_a - d_a
-        pd_b = r1_b + r2_b - d_b
-        o0_a = nrm[c_a, 0]
-        o0_b = nrm[c_b, 0]
-        o1_a = nrm[c_a, 1]
-        o1_b = nrm[c_b, 1]
-        o2_a = nrm[c_a, 2]
-        o2_b = nrm[c_b, 2]
-        ax0_a = o1_a * n2_a - o2_a * n1_a
-        ax0_b = o1_b * n2_b - o2_b * n1_b
-        ax1_a = o2_a * n0_a - o0_a * n2_a
-        ax1_b = o2_b * n0_b - o0_b * n2_b
-        ax2_a = o0_a * n1_a - o1_a * n0_a
-        ax2_b = o0_b * n1_b - o1_b * n0_b
-        ang_a = dt * 0.5 * (o0_a * (angvel[i_a, 0] + angvel[j_a, 0]) + o1_a * (angvel[i_a, 1] + angvel[j_a, 1]) + o2_a * (angvel[i_a, 2] + angvel[j_a, 2]))
-        ang_b = dt * 0.5 * (o0_b * (angvel[i_b, 0] + angvel[j_b, 0]) + o1_b * (angvel[i_b, 1] + angvel[j_b, 1]) + o2_b * (angvel[i_b, 2] + angvel[j_b, 2]))
-        tw0_a = ang_a * o0_a
-        tw0_b = ang_b * o0_b
-        tw1_a = ang_a * o1_a
-        tw1_b = ang_b * o1_b
-        tw2_a = ang_a * o2_a
-        tw2_b = ang_b * o2_b
-        nrm[c_a, 0] = n0_a
-        nrm[c_b, 0] = n0_b
-        nrm[c_a, 1] = n1_a
-        nrm[c_b, 1] = n1_b
-        nrm[c_a, 2] = n2_a
-        nrm[c_b, 2] = n2_b
-        alpha_a = (r1_a + r2_a) * inv_d_a
-        alpha_b = (r1_b + r2_b) * inv_d_b
-        w10_a = angvel[i_a, 0]
-        w10_b = angvel[i_b, 0]
-        w11_a = angvel[i_a, 1]
-        w11_b = angvel[i_b, 1]
-        w12_a = angvel[i_a, 2]
-        w12_b = angvel[i_b, 2]
-        w20_a = angvel[j_a, 0]
-        w20_b = angvel[j_b, 0]
-        w21_a = angvel[j_a, 1]
-        w21_b = angvel[j_b, 1]
-        w22_a = angvel[j_a, 2]
-        w22_b = angvel[j_b, 2]
-        rv0_a = (vel[j_a, 0] - vel[i_a, 0]) * alpha_a + -r2_a * (w21_a * n2_a - w22_a * n1_a) - r1_a * (w11_a * n2_a - w12_a * n1_a)
-        rv0_b = (vel[j_b, 0] - vel[i_b, 0]) * alpha_b + -r2_b * (w21_b * n2_b - w22_b * n1_b) - r1_b * (w11_b * n2_b - w12_b * n1_b)
-        rv1_a = (vel[j_a, 1] - vel[i_a, 1]) * alpha_a + -r2_a * (w22_a * n0_a - w20_a * n2_a) - r1_a * (w12_a * n0_a - w10_a * n2_a)
-        rv1_b = (vel[j_b, 1] - vel[i_b, 1]) * alpha_b + -r2_b * (w22_b * n0_b - w20_b * n2_b) - r1_b * (w12_b * n0_b - w10_b * n2_b)
-        rv2_a = (vel[j_a, 2] - vel[i_a, 2]) * alpha_a + -r2_a * (w20_a * n1_a - w21_a * n0_a) - r1_a * (w10_a * n1_a - w11_a * n0_a)
-        rv2_b = (vel[j_b, 2] - vel[i_b, 2]) * alpha_b + -r2_b * (w20_b * n1_b - w21_b * n0_b) - r1_b * (w10_b * n1_b - w11_b * n0_b)
-        rvn_a = n0_a * rv0_a + n1_a * rv1_a + n2_a * rv2_a
-        rvn_b = n0_b * rv0_b + n1_b * rv1_b + n2_b * rv2_b
-        rv0_a = rv0_a - rvn_a * n0_a
-        rv0_b = rv0_b - rvn_b * n0_b
-        rv1_a = rv1_a - rvn_a * n1_a
-        rv1_b = rv1_b - rvn_b * n1_b
-        rv2_a = rv2_a - rvn_a * n2_a
-        rv2_b = rv2_b - rvn_b * n2_b
-        e0_a = eps_t[c_a, 0]
-        e0_b = eps_t[c_b, 0]
-        e1_a = eps_t[c_a, 1]
-        e1_b = eps_t[c_b, 1]
-        e2_a = eps_t[c_a, 2]
-        e2_b = eps_t[c_b, 2]
-        c0__a = e1_a * ax2_a - e2_a * ax1_a
-        c0__b = e1_b * ax2_b - e2_b * ax1_b
-        c1__a = e2_a * ax0_a - e0_a * ax2_a
-        c1__b = e2_b * ax0_b - e0_b * ax2_b
-        c2__a = e0_a * ax1_a - e1_a * ax0_a
-        c2__b = e0_b * ax1_b - e1_b * ax0_b
-        e0_a -= c0__a
-        e0_b -= c0__b
-        e1_a -= c1__a
-        e1_b -= c1__b
-        e2_a -= c2__a
-        e2_b -= c2__b
-        c0__a = e1_a * tw2_a - e2_a * tw1_a
-        c0__b = e1_b * tw2_b - e2_b * tw1_b
-        c1__a = e2_a * tw0_a - e0_a * tw2_a
-        c1__b = e2_b * tw0_b - e0_b * tw2_b
-        c2__a = e0_a * tw1_a - e1_a * tw0_a
-        c2__b = e0_b * tw1_b - e1_b * tw0_b
-        e0_a -= c0__a
-        e0_b -= c0__b
-        e1_a -= c1__a
-        e1_b -= c1__b
-        e2_a -= c2__a
-        e2_b -= c2__b
-        l0_a = L0[c_a]
-        l0_b = L0[c_b]
-        inv_l0_a = 1.0 / l0_a
-        inv_l0_b = 1.0 / l0_b
-        f_sh_a = dt * inv_l0_a
-        f_sh_b = dt * inv_l0_b
-        e0_a += rv0_a * f_sh_a
-        e0_b += rv0_b * f_sh_b
-        e1_a += rv1_a * f_sh_a
-        e1_b += rv1_b * f_sh_b
-        e2_a += rv2_a * f_sh_a
-        e2_b += rv2_b * f_sh_b
-        eps_t[c_a, 0] = e0_a
-        eps_t[c_b, 0] = e0_b
-        eps_t[c_a, 1] = e1_a
-        eps_t[c_b, 1] = e1_b
-        eps_t[c_a, 2] = e2_a
-        eps_t[c_b, 2] = e2_b
-        en_a = (refpd[c_a] - pd_a) * inv_l0_a
-        en_b = (refpd[c_b] - pd_b) * inv_l0_b
-        if use_f:
-            fe_a = f_eps0[c_a]
-            c0_c_a = c0 * f_c0[c_a]
-            eps0_c_a = eps0 * fe_a
-            epsf_c_a = epsf * fe_a
-        else:
-            c0_c_a = c0
-            eps0_c_a = eps0
-            epsf_c_a = epsf
-        if use_f:
-            fe_b = f_eps0[c_b]
-            c0_c_b = c0 * f_c0[c_b]
-            eps0_c_b = eps0 * fe_b
-            epsf_c_b = epsf * fe_b
-        else:
-            c0_c_b = c0
-            eps0_c_b = eps0
-            epsf_c_b = epsf
-        r_a = _cpm_law(en_a, e0_a, e1_a, e2_a, eps_tpl[c_a, 0], eps_tpl[c_a, 1], eps_tpl[c_a, 2], eps_npl[c_a], kappa[c_a], omega[c_a], cohesive[c_a], E, G, tan_phi, c0_c_a, eps0_c_a, epsf_c_a, eps_soft, rel_kn_soft)
-        r_b = _cpm_law(en_b, e0_b, e1_b, e2_b, eps_tpl[c_b, 0], eps_tpl[c_b, 1], eps_tpl[c_b, 2], eps_npl[c_b], kappa[c_b], omega[c_b], cohesive[c_b], E, G, tan_phi, c0_c_b, eps0_c_b, epsf_c_b, eps_soft, rel_kn_soft)
-        sn_a = r_a[0]
-        sn_b = r_b[0]
-        a_a = area[c_a]
-        a_b = area[c_b]
-        w_n[c_a] += 0.5 * (sig_n[c_a] + sn_a) * (en_a - eps_n[c_a]) * a_a * l0_a
-        w_n[c_b] += 0.5 * (sig_n[c_b] + sn_b) * (en_b - eps_n[c_b]) * a_b * l0_b
-        sig_n[c_a] = sn_a
-        sig_n[c_b] = sn_b
-        eps_n[c_a] = en_a
-        eps_n[c_b] = en_b
-        eps_tpl[c_a, 0] = r_a[4]
-        eps_tpl[c_b, 0] = r_b[4]
-        eps_tpl[c_a, 1] = r_a[5]
-        eps_tpl[c_b, 1] = r_b[5]
-        eps_tpl[c_a, 2] = r_a[6]
-        eps_tpl[c_b, 2] = r_b[6]
-        eps_npl[c_a] = r_a[7]
-        eps_npl[c_b] = r_b[7]
-        kappa[c_a] = r_a[8]
-        kappa[c_b] = r_b[8]
-        omega[c_a] = r_a[9]
-        omega[c_b] = r_b[9]
-        if r_a[10] > 0.0:
-            w_pl[c_a] += math.sqrt(r_a[1] * r_a[1] + r_a[2] * r_a[2] + r_a[3] * r_a[3]) * r_a[10] * a_a * l0_a
-        if r_b[10] > 0.0:
-            w_pl[c_b] += math.sqrt(r_b[1] * r_b[1] + r_b[2] * r_b[2] + r_b[3] * r_b[3]) * r_b[10] * a_b * l0_b
-        fn_a = sn_a * a_a
-        fn_b = sn_b * a_b
-        fs0_a = r_a[1] * a_a
-        fs0_b = r_b[1] * a_b
-        fs1_a = r_a[2] * a_a
-        fs1_b = r_b[2] * a_b
-        fs2_a = r_a[3] * a_a
-        fs2_b = r_b[3] * a_b
-        out[c_a, 0] = fn_a * n0_a + fs0_a
-        out[c_b, 0] = fn_b * n0_b + fs0_b
-        out[c_a, 1] = fn_a * n1_a + fs1_a
-        out[c_b, 1] = fn_b * n1_b + fs1_b
-        out[c_a, 2] = fn_a * n2_a + fs2_a
-        out[c_b, 2] = fn_b * n2_b + fs2_b
-        out[c_a, 3] = n1_a * fs2_a - n2_a * fs1_a
-        out[c_b, 3] = n1_b * fs2_b - n2_b * fs1_b
-        out[c_a, 4] = n2_a * fs0_a - n0_a * fs2_a
-        out[c_b, 4] = n2_b * fs0_b - n0_b * fs2_b
-        out[c_a, 5] = n0_a * fs1_a - n1_a * fs0_a
-        out[c_b, 5] = n0_b * fs1_b - n1_b * fs0_b
-        out[c_a, 6] = r1_a - 0.5 * pd_a
-        out[c_b, 6] = r1_b - 0.5 * pd_b
-        out[c_a, 7] = r2_a - 0.5 * pd_a
-        out[c_b, 7] = r2_b - 0.5 * pd_b
 
 @numba.njit(cache=True, error_model="numpy")
 def _sign(x):
@@ -394,20 +218,56 @@ def _sign(x):
     return 0.0
 
 
+
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _run_steps(n_steps, step0, dt, damping, gravity,
-               pos, vel, angvel, rad, inv_m, inv_i, mass, inertia, force, torque, ext_force, ext_torque,
-               blocked, group_of, g_period, g_start, g_t, g_v, g_nt, g_dir,
-               bi, bj, b_L0, b_refpd, b_area, b_nrm, b_et, b_etpl, b_enpl, b_en, b_sn, b_kappa, b_omega,
-               b_wn, b_wpl, b_out, b_coh, b_act, b_usef, b_fe, b_fc, b_ptr, b_idx,
-               ci, cj, c_L0, c_refpd, c_area, c_nrm, c_et, c_etpl, c_enpl, c_en, c_sn, c_kappa, c_omega,
-               c_wn, c_wpl, c_out, c_coh, c_act, c_usef, c_fe, c_fc, c_ptr, c_idx,
-               pos_ref, skin_half2, disp2, w_damp, w_ext,
-               E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft,
-               cy_tab, cy_kind, cy_inertia, cy_dir, cy_pt, cy_pv, cy_ptr, cy_idx, cy_shear, cy_out, cy_travel,
-               cy_force, cy_torque):
-    """Run up to ``n_steps`` steps; returns the number done (stops after a step that needs a
-    Verlet rebuild)."""
+def _run_steps(n_steps, step0, ctl, P, B, C, M, L, Y):
+    """Run up to ``n_steps`` steps from step number ``step0``; returns the number done (stops
+    after a step that needs a Verlet rebuild).
+
+    ``ctl``: :class:`~dem.kernels.state.Controls`; ``P``: the spheres
+    (:class:`~dem.kernels.state.Particles`); ``B``: the bonds, all cohesive, and ``C``: the
+    Verlet candidate contacts (:class:`~dem.kernels.state.Contacts`); ``M``: the material
+    (:class:`~dem.kernels.state.Material`); ``L``: the prescribed groups
+    (:class:`~dem.kernels.state.Loading`); ``Y``: the rigid cylinders
+    (:class:`~dem.kernels.state.Cylinders`)."""
+    dt = ctl.dt
+    damping = ctl.damping
+    gravity = ctl.gravity
+    skin_half2 = ctl.skin_half2
+    pos = P.pos
+    vel = P.vel
+    angvel = P.angvel
+    rad = P.rad
+    inv_m = P.inv_m
+    inv_i = P.inv_i
+    mass = P.mass
+    force = P.force
+    torque = P.torque
+    ext_force = P.ext_force
+    ext_torque = P.ext_torque
+    blocked = P.blocked
+    group_of = P.group_of
+    pos_ref = P.pos_ref
+    disp2 = P.disp2
+    w_damp = P.w_damp
+    w_ext = P.w_ext
+    bi = B.i
+    b_out = B.out
+    b_ptr = B.ptr
+    b_idx = B.idx
+    ci = C.i
+    c_out = C.out
+    c_ptr = C.ptr
+    c_idx = C.idx
+    g_period = L.period
+    g_start = L.start
+    g_t = L.t
+    g_v = L.v
+    g_nt = L.nt
+    g_dir = L.dir
+    cy_tab = Y.tab
+    cy_force = Y.force
+    cy_torque = Y.torque
     nb = bi.shape[0]
     nc = ci.shape[0]
     ns = pos.shape[0]
@@ -419,25 +279,15 @@ def _run_steps(n_steps, step0, dt, damping, gravity,
         # ---- rigid cylinders: their contact forces from the state at the start of the step,
         # then their own motion (dem.kernels.roller._step_cylinders)
         if ncy > 0:
-            _step_cylinders(pos, vel, angvel, rad, cy_ptr, cy_idx, cy_tab, cy_kind, cy_inertia, cy_dir,
-                                 cy_pt, cy_pv, step * dt, dt, cy_shear, cy_force, cy_torque, cy_out, cy_travel)
+            _step_cylinders(pos, vel, angvel, rad, Y.ptr, Y.idx, cy_tab, Y.kind, Y.inertia, Y.dir,
+                            Y.pt, Y.pv, step * dt, dt, Y.shear, cy_force, cy_torque, Y.out, Y.travel)
         # ---- contacts
         if nb > 1:  # bonds are all cohesive: the two-at-a-time kernel, the odd one after it
-            _bond_pass2(bi, bj, pos, vel, angvel, rad, dt,
-                        b_L0, b_refpd, b_area, b_nrm, b_et, b_etpl, b_enpl, b_en, b_sn, b_kappa, b_omega,
-                        b_wn, b_wpl, b_out, b_coh, b_act, b_usef, b_fe, b_fc,
-                        E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
+            _bond_pass2(B, P, dt, M)
         if nb % 2 == 1:
-            k0 = nb - 1
-            _contact_pass(bi[k0:], bj[k0:], pos, vel, angvel, rad, dt,
-                          b_L0[k0:], b_refpd[k0:], b_area[k0:], b_nrm[k0:], b_et[k0:], b_etpl[k0:], b_enpl[k0:],
-                          b_en[k0:], b_sn[k0:], b_kappa[k0:], b_omega[k0:], b_wn[k0:], b_wpl[k0:], b_out[k0:],
-                          b_coh[k0:], b_act[k0:], b_usef, b_fe[k0:], b_fc[k0:], E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
+            _contact_pass(B, nb - 1, nb, P, dt, M)
         if nc > 0:
-            _contact_pass(ci, cj, pos, vel, angvel, rad, dt,
-                         c_L0, c_refpd, c_area, c_nrm, c_et, c_etpl, c_enpl, c_en, c_sn, c_kappa, c_omega,
-                         c_wn, c_wpl, c_out, c_coh, c_act, c_usef, c_fe, c_fc,
-                         E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
+            _contact_pass(C, 0, nc, P, dt, M)
         # ---- spheres: gather (fixed order) + NewtonIntegrator
         for s in prange(ns):
             f0 = 0.0
@@ -564,34 +414,37 @@ def _run_steps(n_steps, step0, dt, damping, gravity,
 
 
 # ----------------------------------------------------------------------------------------------
-# source generator of _bond_pass2 (tests/test_solver.py checks that the two are in sync)
+# _bond_pass2: generated from _contact_pass at import
 # ----------------------------------------------------------------------------------------------
-_BOND_PASS2_HEAD = '''@numba.njit(cache=True, parallel=True, error_model="numpy")
-def _bond_pass2(ci, cj, pos, vel, angvel, rad, dt,
-                L0, refpd, area, nrm, eps_t, eps_tpl, eps_npl, eps_n, sig_n, kappa, omega,
-                w_n, w_pl, out, cohesive, active, use_f, f_eps0, f_c0,
-                E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft):
-    """:func:`_contact_pass` for cohesive bonds only (always active), two bonds per iteration
-    with their statements interleaved (the same operations, so bit-identical): the loop body is
-    latency-bound, and two independent chains side by side keep the core busy.  Generated from
-    :func:`_contact_pass` (the law is the same, one place); handles bonds 0 .. 2*(n//2)-1."""
-    for q in prange(ci.shape[0] // 2):
-        c_a = 2 * q
-        c_b = 2 * q + 1
+_BOND_PASS2_HEAD = '''"""Generated by dem.kernels.integrate._interleaved_source from _contact_pass; do not edit."""
+import math
+
+import numba
+from numba import prange
+
+from dem.kernels.bond import _cpm_law
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _bond_pass2(C, P, dt, M):
+    """_contact_pass for cohesive bonds only (always active), two bonds per iteration with their
+    statements interleaved; handles bonds 0 .. 2*(n//2)-1 of C."""
 '''
 
 
 def _interleaved_source(module_source: str) -> str:
-    """Source of :func:`_bond_pass2` made from :func:`_contact_pass` in ``module_source``: the
-    loop body without the branches of non-cohesive contacts, each statement written for bond
-    ``c_a`` and then for bond ``c_b`` (local names suffixed ``_a`` / ``_b``).  After editing
-    :func:`_contact_pass`, paste ``_interleaved_source(open(dem.kernels.integrate.__file__).read())`` over
-    :func:`_bond_pass2`."""
+    """Source of a module defining ``_bond_pass2``, made from :func:`_contact_pass` in
+    ``module_source``: the same unpacking of the records, then the loop body without the
+    branches of non-cohesive contacts, each statement written for bond ``c_a = 2q`` and then for
+    bond ``c_b = 2q + 1`` (local names suffixed ``_a`` / ``_b``).  The operations of each bond
+    are those of :func:`_contact_pass`, so the results are bit-identical; the two independent
+    dependency chains side by side keep a latency-bound core busy."""
     import ast
 
-    i = module_source.index("def _contact_pass")
-    j = module_source.index("\n@numba.njit", i)
-    loop = ast.parse(module_source[i:j]).body[0].body[1]
+    fn = next(n for n in ast.parse(module_source).body
+              if isinstance(n, ast.FunctionDef) and n.name == "_contact_pass")
+    head = [st for st in fn.body if isinstance(st, ast.Assign)]
+    loop = next(st for st in fn.body if isinstance(st, ast.For))
     body = []
     for st in loop.body:
         txt = ast.unparse(st)
@@ -610,9 +463,59 @@ def _interleaved_source(module_source: str) -> str:
                 return ast.copy_location(ast.Name(id=node.id + self.suffix, ctx=node.ctx), node)
             return node
 
-    lines = []
+    lines = ["    " + ast.unparse(st) for st in head]
+    lines += ["    for q in prange(ci.shape[0] // 2):", "        c_a = 2 * q", "        c_b = 2 * q + 1"]
     for st in body:
         for suffix in ("_a", "_b"):
             t = _Rename(suffix).visit(ast.parse(ast.unparse(st)).body[0])
             lines.extend("        " + ln for ln in ast.unparse(t).split("\n"))
     return _BOND_PASS2_HEAD + "\n".join(lines) + "\n"
+
+
+def _generated_dir() -> Path:
+    """Folder of generated kernel modules: ``$DEM_GENERATED_DIR``, else this package's
+    ``__pycache__/generated`` when writable, else ``~/.cache/concrete-dem/generated``."""
+    env = os.environ.get("DEM_GENERATED_DIR")
+    candidates = [Path(env)] if env else []
+    candidates += [Path(__file__).resolve().parent / "__pycache__" / "generated",
+                   Path.home() / ".cache" / "concrete-dem" / "generated"]
+    for d in candidates:
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(d, os.W_OK):
+            return d
+    raise OSError(f"no writable folder for generated kernels among {[str(d) for d in candidates]}")
+
+
+def _load_bond_pass2():
+    """Generate :func:`_bond_pass2` from this module's source and import it from a file named by
+    the hash of its source (written once, by temp file + rename, so concurrent imports and
+    other source trees never see a partial or foreign file; numba's ``cache=True`` needs the
+    function to live in a file whose content and stamp stay put)."""
+    import hashlib
+    import importlib.util
+    import sys
+    import tempfile
+
+    src = _interleaved_source(Path(__file__).read_text())
+    tag = hashlib.sha256(src.encode()).hexdigest()[:20]
+    name = f"_bond_pass2_{tag}"
+    path = _generated_dir() / f"{name}.py"
+    if not (path.is_file() and path.read_text() == src):
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=name, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(src)
+        os.replace(tmp, path)
+    modname = f"dem.kernels._generated.{name}"
+    mod = sys.modules.get(modname)
+    if mod is None:
+        spec = importlib.util.spec_from_file_location(modname, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[modname] = mod
+        spec.loader.exec_module(mod)
+    return mod._bond_pass2
+
+
+_bond_pass2 = _load_bond_pass2()

@@ -45,8 +45,8 @@ Speed (measured, reference beam, 1 thread): the contact pass is compute/latency-
 memory-bound: on the first 3,000 bonds alone (1.1 MB of state, in L2) it costs the same
 ~32 ns per bond as on all 30,358 (11 MB); its long dependency chain (sqrt, division, two
 rotations, the law) leaves the core idle.  Bonds therefore go through :func:`dem.kernels.integrate._bond_pass2`,
-the same statements for two bonds interleaved (generated from :func:`_contact_pass` by
-:func:`_interleaved_source`, bit-identical).  LLVM's FMA contraction (``fastmath={"contract"}``)
+the same statements for two bonds interleaved (generated from :func:`_contact_pass`'s source at
+import by :func:`dem.kernels.integrate._interleaved_source`, bit-identical).  LLVM's FMA contraction (``fastmath={"contract"}``)
 would save another ~10 % but changes round-off (the reference beam's peak moves by 0.11 %),
 so it is not used.
 
@@ -67,6 +67,7 @@ import numpy as np
 from dem.kernels import roller as _roller
 from dem.kernels.cells import neighbour_pairs
 from dem.kernels.integrate import _run_steps
+from dem.kernels.state import Contacts, Controls, Cylinders, Loading, Material, Particles
 from dem.model.cpm import CpmParams, residual_strength
 
 __all__ = ["Simulation", "SolverError", "TimeStepError", "pwave_time_step"]
@@ -129,10 +130,12 @@ class _ContactSet:
     def __len__(self):
         return self.i.shape[0]
 
-    def args(self):
-        return (self.i, self.j, self.L0, self.refpd, self.area, self.nrm, self.eps_t, self.eps_tpl,
-                self.eps_npl, self.eps_n, self.sig_n, self.kappa, self.omega, self.w_n, self.w_pl,
-                self.out, self.cohesive, self.active, self.use_f, self.f_eps0, self.f_c0, self.ptr, self.idx)
+    def record(self) -> Contacts:
+        """The arrays as a :class:`dem.kernels.state.Contacts` record (references, not copies)."""
+        return Contacts(self.i, self.j, self.L0, self.refpd, self.area, self.nrm, self.eps_t, self.eps_tpl,
+                        self.eps_npl, self.eps_n, self.sig_n, self.kappa, self.omega, self.w_n, self.w_pl,
+                        self.out, self.cohesive, self.active, self.use_f, self.f_eps0, self.f_c0, self.ptr,
+                        self.idx)
 
     _STATE = ("L0", "refpd", "nrm", "eps_t", "eps_tpl", "eps_npl", "eps_n", "sig_n", "kappa", "omega",
               "w_n", "w_pl", "out", "active")
@@ -375,10 +378,10 @@ class Simulation:
         self._cy_force = np.zeros((0, 3))
         self._cy_torque = np.zeros((0, 3))
 
-    def _cyl_args(self):
-        return (self.cyl, self.cyl_kind, self.cyl_inertia, self.cyl_direction, self._cy_pt, self._cy_pv,
-                self._cy_ptr, self._cy_idx, self.cyl_shear, self.cyl_reaction, self.cyl_travel,
-                self._cy_force, self._cy_torque)
+    def _cylinders(self) -> Cylinders:
+        return Cylinders(self.cyl, self.cyl_kind, self.cyl_inertia, self.cyl_direction, self._cy_pt, self._cy_pv,
+                         self._cy_ptr, self._cy_idx, self.cyl_shear, self.cyl_reaction, self.cyl_travel,
+                         self._cy_force, self._cy_torque)
 
     def set_cylinders(self, table, kind, inertia, candidates, times=(0.0,), speeds=(0.0,), direction=None):
         """Rigid cylinders (axes along y) evaluated inside the compiled step loop.
@@ -542,18 +545,22 @@ class Simulation:
                 break
         return done
 
-    def _advance(self, n: int) -> int:
+    def _particles(self) -> Particles:
+        """The sphere arrays as a :class:`dem.kernels.state.Particles` record (references)."""
+        return Particles(self.pos, self.vel, self.angvel, self.rad, self.inv_m, self.inv_i, self.mass,
+                         self.inertia, self.force, self.torque, self.ext_force, self.ext_torque, self.blocked,
+                         self.group_of, self.pos_ref, self.disp2, self.w_damp, self.w_ext)
+
+    def _material(self) -> Material:
         p = self.params
-        b = self.bonds
-        c = self.cands
-        k = _run_steps(n, self.step_count, self.dt, self.damping, self.gravity,
-                       self.pos, self.vel, self.angvel, self.rad, self.inv_m, self.inv_i, self.mass,
-                       self.inertia, self.force, self.torque, self.ext_force, self.ext_torque,
-                       self.blocked, self.group_of, self._g_period, self._g_start, self._g_t, self._g_v, self._g_nt,
-                       self._g_dir, *b.args(), *c.args(),
-                       self.pos_ref, (0.5 * self.skin) ** 2, self.disp2, self.w_damp, self.w_ext,
-                       p.young, p.shear_modulus, p.tan_phi, p.sigma_t, p.eps0, p.eps_f, p.eps_soft,
-                       p.rel_kn_soft, *self._cyl_args())
+        return Material(p.young, p.shear_modulus, p.tan_phi, p.sigma_t, p.eps0, p.eps_f, p.eps_soft, p.rel_kn_soft)
+
+    def _advance(self, n: int) -> int:
+        ctl = Controls(self.dt, self.damping, self.gravity, (0.5 * self.skin) ** 2)
+        load = Loading(self._g_period, self._g_start, self._g_t, self._g_v, self._g_nt, self._g_dir)
+        k = _run_steps(n, self.step_count, ctl, self._particles(), self.bonds.record(), self.cands.record(),
+                       self._material(), load,
+                       self._cylinders())
         self.step_count += k
         if float(self.disp2.max()) > (0.5 * self.skin) ** 2:
             self._rebuild_verlet()

@@ -5,10 +5,12 @@ Run:  PYTHONPATH=$PWD python benchmarks/bench_ab.py [--ref main] [--reps 3] [--t
 
 Revision A's ``dem/`` is exported (``git archive``) to ``~/.cache/concrete-dem/ab/<commit>/``
 as a package named ``dem_ref`` (its ``dem`` imports rewritten), so both versions are imported
-side by side and numba's cache of A survives between invocations.  The runs alternate
-A B B A A B … (each version as often first as second), each one the full reference beam with
-its own warm-up outside the timed region; the figure is the stepping wall time (``wall_s`` of
-``run_glued_beam``).  Prints, per version, every run's wall time, the median and the bond-steps
+side by side and numba's cache of A survives between invocations.  Pairs of runs alternate
+which version starts (A B, B A, …), each run the full reference beam with
+one warm-up per version outside the timed region.  Within a run, A and B advance in lockstep:
+each in its own thread, taking turns every ``--chunk`` × 50 steps, so both see the same
+machine load (this machine is shared); the figure of a run is the sum of a version's own turns (from the first
+recorded point on: the beam's setup is left out).  Prints, per version, every run's wall time, the median and the bond-steps
 per second, the ratio median(B)/median(A), and whether peak load, steps and damaged bonds are
 bit-identical between the two.
 """
@@ -23,6 +25,8 @@ import statistics
 import subprocess
 import sys
 import tarfile
+import threading
+import time
 import io
 from pathlib import Path
 
@@ -66,11 +70,64 @@ def _warm(pkg: str, threads: int):
     s.run(12, callback=lambda _: False, every=5)
 
 
+def lockstep(versions: dict, spheres, threads: int, chunk: int) -> dict:
+    """Run the reference beam with each version (name -> package) in its own Python thread, one
+    at a time, handing over every ``chunk`` recorded points (50 steps each): both see the same
+    machine load to within a chunk.  Returns each version's result with ``timed_s``, the sum of
+    its own chunk times."""
+    names = list(versions)
+    turn = threading.Condition()
+    state = dict(active=names[0], done=set())
+    out = {}
+
+    def other(v):
+        rest = [w for w in names if w != v and w not in state["done"]]
+        return rest[0] if rest else v
+
+    def worker(v):
+        read, run = _runner(versions[v])
+        pos, rad = read(spheres)
+        timed = [0.0]
+        count = [0]
+        with turn:
+            turn.wait_for(lambda: state["active"] == v)
+        t = [time.perf_counter()]
+
+        def progress(step, head, F):
+            count[0] += 1
+            if count[0] == 1:  # the beam's setup (bonds, cell lists) is left out of the timing
+                t[0] = time.perf_counter()
+            if count[0] % chunk == 0:
+                timed[0] += time.perf_counter() - t[0]
+                with turn:
+                    state["active"] = other(v)
+                    turn.notify_all()
+                    turn.wait_for(lambda: state["active"] == v)
+                t[0] = time.perf_counter()
+
+        r = run(pos, rad, threads=threads, progress=progress)
+        timed[0] += time.perf_counter() - t[0]
+        r["timed_s"] = timed[0]
+        out[v] = r
+        with turn:
+            state["done"].add(v)
+            state["active"] = other(v)
+            turn.notify_all()
+
+    ths = [threading.Thread(target=worker, args=(v,)) for v in names]
+    for th in ths:
+        th.start()
+    for th in ths:
+        th.join()
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ref", default="main", help="git revision of A (default main)")
     ap.add_argument("--reps", type=int, default=3, help="runs of each version (default 3)")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--chunk", type=int, default=10, help="recorded points (50 steps each) per turn (default 10)")
     ap.add_argument("--spheres", default=None, help="sphere file (default: dem bench's reference beam)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
@@ -82,17 +139,17 @@ def main(argv=None):
     for p in pkgs.values():
         _warm(p, a.threads)
     order = []
-    for k in range(a.reps):
-        order += ["A", "B"] if k % 2 == 0 else ["B", "A"]
     runs = {"A": [], "B": []}
     res = {}
-    for v in order:
-        read, run = _runner(pkgs[v])
-        pos, rad = read(spheres)
-        r = run(pos, rad, threads=a.threads)
-        runs[v].append(r["wall_s"])
-        res[v] = r
-        print(f"{v}: {r['wall_s']:.3f} s, {r['steps']} steps, peak {r['peak_load_N']!r} N", file=sys.stderr)
+    for k in range(a.reps):
+        pair = ["A", "B"] if k % 2 == 0 else ["B", "A"]
+        order += pair
+        r = lockstep({v: pkgs[v] for v in pair}, spheres, a.threads, a.chunk)
+        for v in pair:
+            runs[v].append(r[v]["timed_s"])
+            res[v] = r[v]
+            print(f"{v}: {r[v]['timed_s']:.3f} s, {r[v]['steps']} steps, peak {r[v]['peak_load_N']!r} N",
+                  file=sys.stderr)
     med = {v: statistics.median(runs[v]) for v in runs}
     same = (res["A"]["peak_load_N"] == res["B"]["peak_load_N"] and res["A"]["steps"] == res["B"]["steps"]
             and res["A"]["damage"]["omega"].size == res["B"]["damage"]["omega"].size)

@@ -269,22 +269,22 @@ def test_prescribed_group_moves_together_and_ramps():
 
 
 def test_two_bond_kernel_is_generated_from_the_contact_pass():
-    """_bond_pass2 is the function of the module generated from _contact_pass's source at
+    """_bond_pass is the function of the module generated from _contact_pass's source at
     import, not a copy kept in a source file."""
     import ast
     import inspect
     from pathlib import Path
     import dem.kernels.integrate as K
     src = Path(K.__file__).read_text()
-    f = Path(inspect.getsourcefile(K._bond_pass2.py_func))
-    assert f != Path(K.__file__) and f.read_text() == K._interleaved_source(src)
-    assert "_bond_pass2" not in [n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)]
+    f = Path(inspect.getsourcefile(K._bond_pass.py_func))
+    assert f != Path(K.__file__) and f.read_text() == K._interleaved_source(src, K._BOND_WAYS)
+    assert K._bond_pass.py_func.__name__ not in [n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)]
 
 
 def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
     """On a random state with damaged, plastic and compressed bonds, both kernels give the same
     bits in every array they write."""
-    from dem.kernels.integrate import _bond_pass2, _contact_pass
+    from dem.kernels.integrate import _BOND_WAYS, _bond_pass, _contact_pass
     pos, rad = lattice(5, 4, 3, jitter=0.15 * R, seed=7)
     sim = Simulation(pos, rad, P, threads=1)
     rng = np.random.default_rng(11)
@@ -293,7 +293,7 @@ def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
     sim.pos[:] += rng.normal(0, 3e-3 * R, sim.pos.shape)  # strains up to a few eps0: damage, plasticity
     b = sim.bonds
     nb = len(b)
-    assert nb % 2 == 1 or nb > 2
+    assert nb > 2 * _BOND_WAYS
     b.eps_t[:] = rng.normal(0, 2 * P.eps0, b.eps_t.shape)
     b.kappa[:] = rng.uniform(0, 3 * P.eps0, nb)
     b.omega[:] = [1.0 - P.eps0 / k * math.exp(-(k - P.eps0) / (P.rel_ductility * P.eps0)) if k > P.eps0 else 0.0
@@ -302,8 +302,8 @@ def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
              "w_n", "w_pl", "out", "cohesive", "active", "f_eps0", "f_c0")
     b.f_eps0[:] = rng.uniform(0.5, 1.5, nb)  # per-bond strength factors are honoured by both kernels
     b.f_c0[:] = rng.uniform(0.5, 1.5, nb)
-    m = nb - nb % 2
-    for kernel in (_contact_pass, _bond_pass2):
+    m = nb - nb % _BOND_WAYS
+    for kernel in (_contact_pass, _bond_pass):
         st = {k: getattr(b, k).copy() for k in names}
         rec = b.record()._replace(use_f=True, **st)
         if kernel is _contact_pass:

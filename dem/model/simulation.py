@@ -44,8 +44,8 @@ A time step above the P-wave limit is refused with :class:`TimeStepError`.
 Speed (measured, reference beam, 1 thread): the contact pass is compute/latency-bound, not
 memory-bound: on the first 3,000 bonds alone (1.1 MB of state, in L2) it costs the same
 ~32 ns per bond as on all 30,358 (11 MB); its long dependency chain (sqrt, division, two
-rotations, the law) leaves the core idle.  Bonds therefore go through :func:`dem.kernels.integrate._bond_pass2`,
-the same statements for two bonds interleaved (generated from :func:`_contact_pass`'s source at
+rotations, the law) leaves the core idle.  Bonds therefore go through :func:`dem.kernels.integrate._bond_pass`,
+the same statements for several bonds interleaved (generated from :func:`_contact_pass`'s source at
 import by :func:`dem.kernels.integrate._interleaved_source`, bit-identical).  LLVM's FMA contraction (``fastmath={"contract"}``)
 would save another ~10 % but changes round-off (the reference beam's peak moves by 0.11 %),
 so it is not used.

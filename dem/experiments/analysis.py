@@ -17,6 +17,9 @@ __all__ = [
     "locate_main_crack",
     "ValidityResult",
     "check_validity",
+    "WorkOfFracture",
+    "work_of_fracture",
+    "load_at",
 ]
 
 
@@ -162,7 +165,7 @@ class ValidityResult:
     """Did the beam fail by a flexural crack, or by local bearing failure?"""
 
     valid: bool
-    mode: str  # "flexural", "bearing", "no_crack"
+    mode: str  # "flexural", "bearing", "no_crack", "off_start" (the crack started outside its zone)
     reasons: list[str]
     max_kappa_rel_at_peak: float
     crack_start_near_bearing: bool
@@ -181,6 +184,7 @@ def check_validity(
     min_height_fraction: float = 0.5,
     first_crack_load_fraction: float | None = None,
     carried_fraction: float = 0.8,
+    start_zone: tuple[float, float] | None = None,
 ) -> ValidityResult:
     """Classify the failure of a flexure run.
 
@@ -204,9 +208,25 @@ def check_validity(
         one away from that bearing, the local crack was seating damage under a coarse particle,
         not the failure (reported in ``reasons``, the run stays valid).  Without the load fraction
         the strict rule applies.
+    start_zone : ``(half_width_m, max_z_rel)``: where the first macro-crack must open in a
+        three-point test — within ``half_width_m`` of mid-span and below ``max_z_rel`` of the depth
+        (the notch tip of a notched beam, the tension face under the central nose).  A first crack
+        there is not a bearing failure even under the nose; one outside it makes the run invalid
+        (mode ``"off_start"``).  None: no such rule (four-point).
     """
     reasons = []
     near = False
+    off = False
+    if start_zone is not None and first_crack_x_m is not None and first_crack_z_rel is not None:
+        hw, zmax = start_zone
+        at_bearing = (np.min(np.abs(np.asarray(bearing_x_m, float) - first_crack_x_m)) <= bearing_radius_m
+                      and first_crack_z_rel > 0.25)
+        if abs(first_crack_x_m) <= hw and first_crack_z_rel <= zmax:
+            first_crack_x_m = first_crack_z_rel = None  # where it should be: no bearing rule
+        elif not at_bearing:  # (a crack at a bearing is judged by the bearing rule below)
+            off = True
+            reasons.append(f"first crack at x = {first_crack_x_m * 1e3:.1f} mm, {first_crack_z_rel:.2f} of the depth "
+                           f"up: outside the start zone (|x| <= {hw * 1e3:.1f} mm, z <= {zmax:.2f} of the depth)")
     if max_kappa_rel_at_peak < 1.0:
         reasons.append(
             f"no bond had reached crack onset at the peak (max kappa = {max_kappa_rel_at_peak:.2f} eps0): "
@@ -235,6 +255,8 @@ def check_validity(
         )
     if max_kappa_rel_at_peak < 1.0 or near:
         mode = "bearing"
+    elif off:
+        mode = "off_start"
     elif not crack.found or crack.height_fraction < min_height_fraction:
         mode = "no_crack"
     else:
@@ -242,3 +264,66 @@ def check_validity(
     if mode == "flexural":  # notes only: a valid run lists no reasons against it
         reasons = [r for r in reasons if r.startswith("note:")]
     return ValidityResult(mode == "flexural", mode, reasons, float(max_kappa_rel_at_peak), near)
+
+
+@dataclass
+class WorkOfFracture:
+    """RILEM TC 50-FMC work-of-fracture result (SI)."""
+
+    GF_N_per_m: float  # (W0 + m·g·δ0) / A_lig
+    work_J: float  # W0: area under the load-deflection curve up to δ0
+    self_weight_work_J: float  # m·g·δ0
+    end_deflection_m: float  # δ0: where the integration stopped
+    end_load_fraction: float  # load at δ0 / peak (RILEM integrates to P = 0: above 0 the tail is cut)
+    ligament_area_m2: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def work_of_fracture(deflection_m, load_N, ligament_area_m2: float, self_weight_N: float = 0.0,
+                     end_deflection_m: float | None = None) -> WorkOfFracture:
+    """Fracture energy by the work of fracture, RILEM TC 50-FMC (1985), "Determination of the
+    fracture energy of mortar and concrete by means of three-point bend tests on notched beams",
+    Mater. Struct. 18: G_F = (W0 + m·g·δ0) / A_lig, with W0 the area under the load vs load-point
+    (mid-span) deflection curve to the final deflection δ0, m·g the weight of the beam between the
+    supports (plus loading fixtures not attached to the machine), A_lig = b·(D − a).
+
+    deflection_m, load_N : the curve, (n,) each, deflection growing; the integral runs over the
+        rows with deflection ≤ ``end_deflection_m`` (default: all rows), trapezoidal, the curve
+        interpolated at the end; negative loads count as they are.
+    self_weight_N : m·g; 0 when the test (a simulation without gravity) carries no self weight.
+    Returns :class:`WorkOfFracture`; ``end_load_fraction`` says how far from P = 0 the curve ends
+    (RILEM integrates to the end of the tail: a cut tail under-counts).
+    """
+    d = np.asarray(deflection_m, dtype=float)
+    P = np.asarray(load_N, dtype=float)
+    if d.ndim != 1 or d.shape != P.shape or d.size < 2:
+        raise ValueError(f"work_of_fracture: deflection and load must be 1-D of equal length >= 2, got "
+                         f"{d.shape} and {P.shape}")
+    if not (np.isfinite(ligament_area_m2) and ligament_area_m2 > 0):
+        raise ValueError(f"work_of_fracture: ligament_area_m2 must be > 0, got {ligament_area_m2!r}")
+    end = float(d[-1]) if end_deflection_m is None else float(end_deflection_m)
+    keep = d <= end
+    dd = np.append(d[keep], end) if end > d[keep][-1] else d[keep]
+    pp = np.append(P[keep], np.interp(end, d, P)) if end > d[keep][-1] else P[keep]
+    w0 = float(np.sum(0.5 * (pp[1:] + pp[:-1]) * np.diff(dd)))
+    ws = float(self_weight_N) * (end - float(d[0]))
+    peak = float(np.max(P))
+    return WorkOfFracture((w0 + ws) / ligament_area_m2, w0, ws, end,
+                          float(pp[-1] / peak) if peak > 0 else float("nan"), float(ligament_area_m2))
+
+
+def load_at(deflection_m, load_N, at_m: float) -> float:
+    """The load at deflection ``at_m`` on a curve (first crossing, linear between rows); NaN when
+    the curve never reaches it."""
+    d = np.asarray(deflection_m, dtype=float)
+    P = np.asarray(load_N, dtype=float)
+    k = np.nonzero(d >= at_m)[0]
+    if k.size == 0:
+        return float("nan")
+    i = int(k[0])
+    if i == 0:
+        return float(P[0])
+    f = (at_m - d[i - 1]) / (d[i] - d[i - 1]) if d[i] > d[i - 1] else 1.0
+    return float(P[i - 1] + f * (P[i] - P[i - 1]))

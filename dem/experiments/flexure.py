@@ -89,6 +89,9 @@ class FlexureConfig:
     record_every: int = 25
     snapshots: int = 40  # damage snapshots stored over the run
     open_kappa_rel: float = 20.0  # a bond counts as an open crack for κ > this · ε0
+    notch_depth_mm: float = 0.0  # central notch from the bottom face (0: none); bonds across it removed
+    notch_width_mm: float = 0.0  # notch width: spheres whose centres lie in the slot are removed (0: a cut)
+    max_deflection_mm: float | None = None  # also stop once the net mid-span deflection passes this
     threads: int | None = None
 
     def __post_init__(self):
@@ -102,6 +105,12 @@ class FlexureConfig:
         for n in ("span_mm", "support_diameter_mm", "nose_diameter_mm", "glued_zone_mm",
                   "dt_safety", "max_crosshead_mm", "contact_stiffness_factor", "open_kappa_rel"):
             pos(n)
+        for n in ("notch_depth_mm", "notch_width_mm"):
+            v = getattr(self, n)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise FlexureError(f"flexure config: {n} must be a number >= 0, got {v!r}")
+        if self.max_deflection_mm is not None:
+            pos("max_deflection_mm")
         if self.load_span_mm is not None and not (0 <= self.load_span_mm < self.span_mm):
             raise FlexureError(f"flexure config: load_span_mm must be in [0, span_mm), got {self.load_span_mm!r}")
         if self.loading not in ("cylinders", "glued"):
@@ -260,6 +269,13 @@ def _near(pos, x, z, hx, hz):
 
 
 # ------------------------------------------------------------------------------------------ the run
+class _Run:
+    """The state one flexure run passes between its steps (internal indices, SI)."""
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
 def run_flexure(positions, radii, params: CpmParams | None = None, config: FlexureConfig | None = None,
                 box=None, progress: bool | None = None, bond_setup=None) -> FlexureResult:
     """Simulate a flexure test to failure.
@@ -277,11 +293,26 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
         mid-span), ``contact_y_m`` (from the front face y = lo), ``contact_z_m`` (from the bottom
         face), ``x1_m``, ``x2_m`` (the two sphere centres' x from mid-span), and the beam's
         ``length_m``, ``width_m``, ``depth_m``, ``span_m``, ``mean_radius_m``.
+
+    With ``config.notch_depth_mm > 0`` the beam has a central notch from the bottom face: spheres
+    whose centres lie in the slot ``|x| < notch_width/2, z < notch_depth`` are taken out, and the
+    bonds whose two spheres lie on either side of mid-span with their contact point below the notch
+    tip are cut (damage ω = 1 − 1e-12: no tension, no cohesion); those bonds are left out of the
+    crack gauges.  The crack-mouth gauge then spans the notch mouth.
     """
+    run = _setup(positions, radii, CpmParams() if params is None else params,
+                 FlexureConfig() if config is None else config, box)
+    _mount_bearings(run)
+    _place_gauges(run)
+    _bond_geometry(run, bond_setup)
+    _step_to_failure(run, progress)
+    return _analyse(run)
+
+
+def _setup(positions, radii, params, cfg, box) -> _Run:
+    """Check the input, cut the notch slot, build the :class:`Simulation`."""
     from dem.model.simulation import Simulation  # numba compile only when a run is asked for
 
-    params = CpmParams() if params is None else params
-    cfg = FlexureConfig() if config is None else config
     pos0 = np.ascontiguousarray(positions, dtype=np.float64)
     rad0 = np.ascontiguousarray(radii, dtype=np.float64)
     if pos0.ndim != 2 or pos0.shape[1] != 3 or rad0.shape != (pos0.shape[0],):
@@ -293,6 +324,16 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     ls = cfg.load_span_m
     if span >= L:
         raise FlexureError(f"span_mm = {cfg.span_mm} is not shorter than the beam ({L * 1e3:.1f} mm)")
+    notch = cfg.notch_depth_mm * 1e-3
+    if notch >= 0.9 * D:
+        raise FlexureError(f"notch_depth_mm = {cfg.notch_depth_mm} leaves less than a tenth of the depth "
+                           f"({D * 1e3:.1f} mm) as ligament")
+    if cfg.notch_width_mm * 1e-3 >= 0.5 * span:
+        raise FlexureError(f"notch_width_mm = {cfg.notch_width_mm} is not narrower than half the span")
+    if notch > 0 and cfg.notch_width_mm > 0:
+        slot = (np.abs(pos0[:, 0] - xm) < 0.5e-3 * cfg.notch_width_mm) & (pos0[:, 2] < lo[2] + notch)
+        pos0 = np.ascontiguousarray(pos0[~slot])
+        rad0 = np.ascontiguousarray(rad0[~slot])
     rbar = float(np.mean(rad0))
     if cfg.dim == "2d" and np.ptp(pos0[:, 1]) > 0.5 * float(rad0.min()):
         raise FlexureError("dim = '2d' needs a single layer of spheres in the x-z plane (pack the beam with a "
@@ -301,8 +342,6 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     grav = (0.0, 0.0, -G_STANDARD) if cfg.gravity else (0.0, 0.0, 0.0)
     sim = Simulation(pos0, rad0, params, damping=cfg.damping, dt_safety=cfg.dt_safety, gravity=grav,
                      threads=cfg.threads)
-    ipos = sim.pos  # internal order, live arrays
-    irad = sim.rad
     if cfg.dim == "2d":
         sim.blocked[:] |= np.int8(2 | 8 | 32)  # y, rx, rz
     x_sup = np.array([xm - span / 2, xm + span / 2])
@@ -311,79 +350,113 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     tr, vr = ramp(rate * 1e-3, cfg.ramp_ms * 1e-3)
     bearings = dict(x_support_m=(x_sup - xm).tolist(), x_load_m=(x_nose - xm).tolist(), loading=cfg.loading,
                     rate_mm_per_s=rate)
+    if notch > 0:
+        bearings.update(notch_depth_mm=cfg.notch_depth_mm, notch_width_mm=cfg.notch_width_mm)
+    return _Run(params=params, cfg=cfg, pos0=pos0, rad0=rad0, lo=lo, hi=hi, L=L, B=B, D=D, xm=xm, span=span,
+                ls=ls, notch=notch, rbar=rbar, t_start=t_start, sim=sim, ipos=sim.pos, irad=sim.rad,
+                x_sup=x_sup, x_nose=x_nose, rate=rate, tr=tr, vr=vr, bearings=bearings)
 
-    # ---- bearings
+
+def _mount_bearings(run: _Run) -> None:
+    """Glued layers or steel cylinders at the supports and loading lines."""
+    cfg, sim, ipos, irad = run.cfg, run.sim, run.ipos, run.irad
     if cfg.loading == "glued":
-        lod = np.concatenate([glued_layer(ipos, irad, x, True, cfg.glued_zone_mm * 1e-3) for x in x_nose])
-        sup = np.concatenate([glued_layer(ipos, irad, x, False, cfg.glued_zone_mm * 1e-3) for x in x_sup])
+        lod = np.concatenate([glued_layer(ipos, irad, x, True, cfg.glued_zone_mm * 1e-3) for x in run.x_nose])
+        sup = np.concatenate([glued_layer(ipos, irad, x, False, cfg.glued_zone_mm * 1e-3) for x in run.x_sup])
         pub = sim.caller_index  # internal -> caller index for PrescribedGroup
-        sim.add_group(PrescribedGroup(pub[lod], (0.0, 0.0, -1.0), tr, vr, dofs="z", update_every=1, name="load"))
+        sim.add_group(PrescribedGroup(pub[lod], (0.0, 0.0, -1.0), run.tr, run.vr, dofs="z", update_every=1,
+                                      name="load"))
         sim.add_group(PrescribedGroup(pub[sup], (0.0, 0.0, -1.0), [0.0], [0.0], dofs="z", update_every=1,
                                       name="support"))
-        z_lod0 = float(ipos[lod, 2].mean())
-        bearings.update(n_load_spheres=int(lod.size), n_support_spheres=int(sup.size))
-        cyl = None
-    else:
-        Rs = 0.5e-3 * cfg.support_diameter_mm
-        Rn = 0.5e-3 * cfg.nose_diameter_mm
-        kn = cfg.contact_stiffness_factor * math.pi * params.young
-        kt = params.ktkn * kn
-        rows, cands = [], []
-        margin = cfg.max_crosshead_mm * 1e-3 + 2.0 * float(irad.max())
-        mu_sup = cfg.support_friction if cfg.support_friction is not None else [cfg.friction] * 2
-        for x, mu_s in zip(x_sup, mu_sup):
-            zc = _touching_axis_z(ipos, irad, x, Rs, top=False)
-            rows.append([x, zc, Rs, 0.0, 0.0, 0.0, kn, kt, mu_s])
-        for x in x_nose:
-            zc = _touching_axis_z(ipos, irad, x, Rn, top=True)
-            rows.append([x, zc, Rn, 0.0, 0.0, 0.0, kn, kt, cfg.friction])
-        cyl = np.array(rows, dtype=np.float64)
-        assert cyl.shape[1] == len(CYL_COLUMNS)
-        for c in range(cyl.shape[0]):
-            d = np.hypot(ipos[:, 0] - cyl[c, 0], ipos[:, 2] - cyl[c, 1])
-            cands.append(np.nonzero(d < cyl[c, 2] + irad + margin)[0])
-        n_sup = len(x_sup)
-        inertia = np.array([0.5 * STEEL_DENSITY * math.pi * cyl[c, 2] ** 2 * B * cyl[c, 2] ** 2
+        run.bearings.update(n_load_spheres=int(lod.size), n_support_spheres=int(sup.size))
+        run.lod, run.sup, run.z_lod0 = lod, sup, float(ipos[lod, 2].mean())
+        run.cyl = None
+        return
+    Rs = 0.5e-3 * cfg.support_diameter_mm
+    Rn = 0.5e-3 * cfg.nose_diameter_mm
+    kn = cfg.contact_stiffness_factor * math.pi * run.params.young
+    kt = run.params.ktkn * kn
+    rows, cands = [], []
+    margin = cfg.max_crosshead_mm * 1e-3 + 2.0 * float(irad.max())
+    mu_sup = cfg.support_friction if cfg.support_friction is not None else [cfg.friction] * 2
+    for x, mu_s in zip(run.x_sup, mu_sup):
+        zc = _touching_axis_z(ipos, irad, x, Rs, top=False)
+        rows.append([x, zc, Rs, 0.0, 0.0, 0.0, kn, kt, mu_s])
+    for x in run.x_nose:
+        zc = _touching_axis_z(ipos, irad, x, Rn, top=True)
+        rows.append([x, zc, Rn, 0.0, 0.0, 0.0, kn, kt, cfg.friction])
+    cyl = np.array(rows, dtype=np.float64)
+    assert cyl.shape[1] == len(CYL_COLUMNS)
+    for c in range(cyl.shape[0]):
+        d = np.hypot(ipos[:, 0] - cyl[c, 0], ipos[:, 2] - cyl[c, 1])
+        cands.append(np.nonzero(d < cyl[c, 2] + irad + margin)[0])
+    run.n_sup = len(run.x_sup)
+    run.inertia = np.array([0.5 * STEEL_DENSITY * math.pi * cyl[c, 2] ** 2 * run.B * cyl[c, 2] ** 2
                             for c in range(cyl.shape[0])])
-        bearings.update(support_diameter_mm=cfg.support_diameter_mm, nose_diameter_mm=cfg.nose_diameter_mm,
+    run.bearings.update(support_diameter_mm=cfg.support_diameter_mm, nose_diameter_mm=cfg.nose_diameter_mm,
                         friction=cfg.friction, support_spin=cfg.support_spin)
+    run.cyl, run.cands = cyl, cands
 
-    # ---- gauges (internal indices)
-    zbot, ztop, zmid = lo[2], hi[2], 0.5 * (lo[2] + hi[2])
+
+def _place_gauges(run: _Run) -> None:
+    """Yoke points at mid-depth (mid-span, supports, load lines) and the crack-mouth gauge's ends."""
+    ipos, irad, rbar, D, xm, lo, hi = run.ipos, run.irad, run.rbar, run.D, run.xm, run.lo, run.hi
+    run.zbot, run.ztop, zmid = lo[2], hi[2], 0.5 * (lo[2] + hi[2])
     hz = max(1.5 * rbar, 0.08 * D)
-    g_mid = _near(ipos, xm, zmid, 1.5 * rbar, hz)
-    g_sup = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in x_sup]
-    g_lp = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in x_nose]  # the beam at the load lines
-    half_gauge = max(ls / 2, D / 2)
-    bottom = ipos[:, 2] - irad < zbot + 0.5 * rbar
-    g_cl = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm - half_gauge)) < 1.5 * rbar))[0]
-    g_cr = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm + half_gauge)) < 1.5 * rbar))[0]
-    for name, g in (("mid-span yoke", g_mid), ("left support yoke", g_sup[0]), ("right support yoke", g_sup[1]),
-                    ("left bottom gauge", g_cl), ("right bottom gauge", g_cr),
-                    *(("load-point gauge", g) for g in g_lp)):
+    run.g_mid = _near(ipos, xm, zmid, 1.5 * rbar, hz)
+    run.g_sup = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in run.x_sup]
+    run.g_lp = [_near(ipos, x, zmid, 1.5 * rbar, hz) for x in run.x_nose]  # the beam at the load lines
+    # the bottom-face gauge: over the constant-moment zone, or across the notch mouth
+    half_gauge = 0.5e-3 * run.cfg.notch_width_mm + 1.5 * rbar if run.notch > 0 else max(run.ls / 2, D / 2)
+    bottom = ipos[:, 2] - irad < run.zbot + 0.5 * rbar
+    run.g_cl = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm - half_gauge)) < 1.5 * rbar))[0]
+    run.g_cr = np.nonzero(bottom & (np.abs(ipos[:, 0] - (xm + half_gauge)) < 1.5 * rbar))[0]
+    for name, g in (("mid-span yoke", run.g_mid), ("left support yoke", run.g_sup[0]),
+                    ("right support yoke", run.g_sup[1]), ("left bottom gauge", run.g_cl),
+                    ("right bottom gauge", run.g_cr), *(("load-point gauge", g) for g in run.g_lp)):
         if g.size == 0:
             raise FlexureError(f"no sphere found for the {name} point; the beam is too coarse for the gauges")
-    z_mid0 = ipos[g_mid, 2].mean()
-    z_sup0 = [ipos[g, 2].mean() for g in g_sup]
-    z_lp0 = [ipos[g, 2].mean() for g in g_lp]
-    gauge0 = ipos[g_cr, 0].mean() - ipos[g_cl, 0].mean()
+    run.z_mid0 = ipos[run.g_mid, 2].mean()
+    run.z_sup0 = [ipos[g, 2].mean() for g in run.g_sup]
+    run.z_lp0 = [ipos[g, 2].mean() for g in run.g_lp]
+    run.gauge0 = ipos[run.g_cr, 0].mean() - ipos[run.g_cl, 0].mean()
+    run.bearings["cmod_gauge_mm"] = 2e3 * half_gauge
 
-    # bond geometry for crack maps (initial contact points)
+
+#: damage given to the bonds across a notch: they carry no tension and no cohesion
+NOTCH_OMEGA = 1.0 - 1e-12
+
+
+def _bond_geometry(run: _Run, bond_setup) -> None:
+    """Initial contact points of the bonds (crack maps), the user's bond set-up, the notch cut."""
+    sim, pos0, rad0 = run.sim, run.pos0, run.rad0
     bp = sim.bond_pairs  # caller order; contact point x1 + (r1 - pd/2) n as Ig2_Sphere_Sphere_ScGeom
     dvec = pos0[bp[:, 1]] - pos0[bp[:, 0]]
     dist = np.linalg.norm(dvec, axis=1)
     arm = rad0[bp[:, 0]] - 0.5 * (rad0[bp[:, 0]] + rad0[bp[:, 1]] - dist)
     cp0 = pos0[bp[:, 0]] + (arm / dist)[:, None] * dvec
-    bx = cp0[:, 0] - xm
-    bz = cp0[:, 2] - zbot
-    in_span = np.abs(bx) <= span / 2
-    eps0 = params.eps0
+    run.bx = bx = cp0[:, 0] - run.xm
+    run.bz = bz = cp0[:, 2] - run.zbot
+    run.in_span = np.abs(bx) <= run.span / 2
+    x1, x2 = pos0[bp[:, 0], 0] - run.xm, pos0[bp[:, 1], 0] - run.xm
     if bond_setup is not None:
-        bond_setup(sim, dict(contact_x_m=bx, contact_y_m=cp0[:, 1] - lo[1], contact_z_m=bz,
-                             x1_m=pos0[bp[:, 0], 0] - xm, x2_m=pos0[bp[:, 1], 0] - xm, length_m=float(L),
-                             width_m=float(B), depth_m=float(D), span_m=span, mean_radius_m=rbar))
+        bond_setup(sim, dict(contact_x_m=bx, contact_y_m=cp0[:, 1] - run.lo[1], contact_z_m=bz,
+                             x1_m=x1, x2_m=x2, length_m=float(run.L), width_m=float(run.B),
+                             depth_m=float(run.D), span_m=run.span, mean_radius_m=run.rbar))
+    run.live = None  # bonds that count for the crack gauges (None: all)
+    if run.notch > 0:
+        cut = (x1 * x2 < 0) & (bz < run.notch)
+        if cut.any():
+            w = np.where(cut, NOTCH_OMEGA, 0.0)
+            sim.set_bond_damage(np.maximum(w, sim.bond_state()["omega"] * ~cut))
+        run.live = ~cut
+        run.bearings["notch_bonds_cut"] = int(cut.sum())
 
-    # ---- stepping
+
+def _step_to_failure(run: _Run, progress) -> None:
+    """Load the beam and record the gauges until it failed (or a travel limit)."""
+    cfg, sim, ipos = run.cfg, run.sim, run.ipos
+    eps0 = run.params.eps0
     dt = sim.dt
     rec = {k: [] for k in ("time_s", "load_N", "crosshead_m", "deflection_m", "load_point_deflection_m",
                            "cmod_m", "support_N",
@@ -392,21 +465,25 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     snaps_t, snaps_k, snaps_x = [], [], []
     peak = [0.0, 0.0, 0.0]  # load, crosshead, deflection
     state = dict(first=None, first_load=float("nan"), w_ext=0.0, last_P=0.0, last_u=0.0, qs=0.0)
-    est_steps = int(min(cfg.max_steps, (cfg.max_crosshead_mm * 1e-3 / (rate * 1e-3)
+    est_steps = int(min(cfg.max_steps, (cfg.max_crosshead_mm * 1e-3 / (run.rate * 1e-3)
                                         + 0.5 * cfg.ramp_ms * 1e-3) / dt))
     snap_every = max(cfg.record_every, (est_steps // max(cfg.snapshots, 1)) // cfg.record_every * cfg.record_every)
     tty = sys.stderr.isatty() if progress is None else bool(progress)
     t_log = time.perf_counter()
     step = 0
     done = False
+    cyl = run.cyl
+    live = run.live
+    max_defl = None if cfg.max_deflection_mm is None else cfg.max_deflection_mm * 1e-3
     if cyl is not None:
         from dem.kernels.roller import CYL_FIXED_FREE, CYL_FIXED_LOCKED, CYL_PRESCRIBED
 
+        n_sup = run.n_sup
         # the cylinders live in the compiled step loop (Simulation.set_cylinders): supports fixed
         # (spin locked or free by support_spin), noses moving down at the crosshead program, free spin
         locked = [cfg.support_spin == "locked" or (cfg.support_spin == "pin-roller" and c == 0) for c in range(n_sup)]
         kinds = [CYL_FIXED_LOCKED if lk else CYL_FIXED_FREE for lk in locked] + [CYL_PRESCRIBED] * (cyl.shape[0] - n_sup)
-        sim.set_cylinders(cyl, kinds, inertia, [sim.caller_index[c] for c in cands], tr, vr,
+        sim.set_cylinders(cyl, kinds, run.inertia, [sim.caller_index[c] for c in run.cands], run.tr, run.vr,
                           direction=[(0.0, -1.0)] * cyl.shape[0])
         cyl = sim.cyl  # live state
         cyl_out = sim.cyl_reaction  # (Fx, Fz, Ty, n) on each cylinder in the last step
@@ -422,16 +499,16 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             Rsum = float(-cyl_out[:n_sup, 1].sum())
             u = float(sim.cyl_travel[n_sup])
         else:
-            P = float(sim.force[lod, 2].sum())  # the beam pushes the load layer up
-            Rsum = float(-sim.force[sup, 2].sum())
-            u = z_lod0 - float(ipos[lod, 2].mean())
-        sup_z = 0.5 * sum(ipos[g, 2].mean() - z0 for g, z0 in zip(g_sup, z_sup0))
-        defl = -(ipos[g_mid, 2].mean() - z_mid0) + sup_z
+            P = float(sim.force[run.lod, 2].sum())  # the beam pushes the load layer up
+            Rsum = float(-sim.force[run.sup, 2].sum())
+            u = run.z_lod0 - float(ipos[run.lod, 2].mean())
+        sup_z = 0.5 * sum(ipos[g, 2].mean() - z0 for g, z0 in zip(run.g_sup, run.z_sup0))
+        defl = -(ipos[run.g_mid, 2].mean() - run.z_mid0) + sup_z
         # the beam's own deflection at the load lines (mid-depth, relative to the supports): the
         # crosshead without the bearings' local indentation
-        lpd = -sum(ipos[g, 2].mean() - z0 for g, z0 in zip(g_lp, z_lp0)) / len(g_lp) + sup_z
-        cmod = (ipos[g_cr, 0].mean() - ipos[g_cl, 0].mean()) - gauge0
-        kap = sim.bonds.kappa
+        lpd = -sum(ipos[g, 2].mean() - z0 for g, z0 in zip(run.g_lp, run.z_lp0)) / len(run.g_lp) + sup_z
+        cmod = (ipos[run.g_cr, 0].mean() - ipos[run.g_cl, 0].mean()) - run.gauge0
+        kap = sim.bonds.kappa if live is None else np.where(live, sim.bonds.kappa, 0.0)
         kmax = float(kap.max()) / eps0 if kap.size else 0.0
         state["w_ext"] += 0.5 * (P + state["last_P"]) * (u - state["last_u"])
         state["last_P"], state["last_u"] = P, u
@@ -442,7 +519,7 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             # where the first macro-crack opens (κ past the open threshold): at the tension face in
             # flexure, under a bearing in punching; mere onset damage under a roller does not count
             b = int(np.argmax(kap))
-            state["first"] = (float(bx[b]), float(bz[b] / D), float(P))
+            state["first"] = (float(run.bx[b]), float(run.bz[b] / run.D), float(P))
         for k, val in (("time_s", sim.time), ("load_N", P), ("crosshead_m", u), ("deflection_m", defl),
                        ("load_point_deflection_m", lpd),
                        ("cmod_m", cmod), ("support_N", Rsum), ("kappa_max_rel", kmax),
@@ -460,7 +537,8 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
         # only believed after three times the peak's crosshead travel (contact chatter recovers)
         dropped = (peak[0] > max(0.0, cfg.min_peak_N) and P < cfg.stop_fraction * peak[0]
                    and u > cfg.stop_after_peak_ratio * peak[1])
-        if (dropped and (kmax >= 1.0 or u > 3.0 * peak[1])) or u > cfg.max_crosshead_mm * 1e-3:
+        if ((dropped and (kmax >= 1.0 or u > 3.0 * peak[1])) or u > cfg.max_crosshead_mm * 1e-3
+                or (max_defl is not None and defl > max_defl)):
             done = True
         now = time.perf_counter()
         if tty:
@@ -475,33 +553,54 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             t_log = now
     if tty:
         sys.stderr.write("\n")
-    wall = time.perf_counter() - t_start
+    run.wall = time.perf_counter() - run.t_start
+    kap = sim.bonds.kappa if live is None else np.where(live, sim.bonds.kappa, 0.0)
     snaps_t.append(sim.time)
-    snaps_k.append((sim.bonds.kappa / eps0).astype(np.float32))
+    snaps_k.append((kap / eps0).astype(np.float32))
     snaps_x.append(sim.positions.astype(np.float32))
-    curve = {k: np.asarray(v, dtype=np.float64) for k, v in rec.items()}
-    if curve["load_N"].size == 0 or peak[0] <= 0:
+    run.curve = {k: np.asarray(v, dtype=np.float64) for k, v in rec.items()}
+    if run.curve["load_N"].size == 0 or peak[0] <= 0:
         raise FlexureError("the run recorded no load: the bearings never touched the beam")
+    run.peak, run.state, run.dt = peak, state, dt
+    run.snaps_t, run.snaps_k, run.snaps_x = snaps_t, snaps_k, snaps_x
+
+
+def _analyse(run: _Run) -> FlexureResult:
+    """What the lab reads: strength, main crack and its growth, validity, the quasi-static check."""
+    cfg, sim, curve, peak, state = run.cfg, run.sim, run.curve, run.peak, run.state
+    bx, bz, in_span, D, span, rbar = run.bx, run.bz, run.in_span, run.D, run.span, run.rbar
+    eps0 = run.params.eps0
     # quasi-static check: kinetic / elastic energy on the rising branch above 30 % of the peak
     ipk = int(np.argmax(curve["load_N"]))
     rising = (np.arange(curve["load_N"].size) <= ipk) & (curve["load_N"] > 0.3 * peak[0]) & (curve["elastic_J"] > 0)
     state["qs"] = float(np.max(curve["kinetic_J"][rising] / curve["elastic_J"][rising])) if rising.any() else float("nan")
 
-    # ---- what the lab reads
     bs = sim.bond_state()
     kap_rel = bs["kappa"] / eps0
     open_mask = (kap_rel > cfg.open_kappa_rel) & in_span
+    if run.live is not None:
+        in_span = in_span & run.live
+        open_mask &= run.live
     crack = analysis.locate_main_crack(bx, bz, open_mask, 0.0, D, bin_m=2 * rbar, x_range_m=(-span / 2, span / 2))
     frac_x = crack.x_m if crack.found else None
-    strength = analysis.flexural_strength(peak[0], span, B, D, ls, fracture_x_m=frac_x)
+    strength = analysis.flexural_strength(peak[0], span, run.B, D, run.ls, fracture_x_m=frac_x)
     ip = int(np.argmax(curve["load_N"]))
     k_at_peak = float(curve["kappa_max_rel"][ip])
+    first = state["first"]
+    start = None
+    if run.notch > 0:  # the crack must start at the notch tip
+        start = (0.5e-3 * cfg.notch_width_mm + 2.0 * rbar, (run.notch + 2.0 * rbar) / D)
+    elif run.ls == 0:  # centre loading: the crack must start in the middle, at the tension face
+        start = (max(0.5e-3 * cfg.nose_diameter_mm, 2.0 * rbar) + 0.1 * D, 0.25)
     validity = analysis.check_validity(
-        crack, k_at_peak, np.concatenate([x_sup, x_nose]) - xm, max(cfg.support_diameter_mm, cfg.nose_diameter_mm) * 0.5e-3
-        if cyl is not None else cfg.glued_zone_mm * 0.5e-3,
-        state["first"][0] if state["first"] else None, state["first"][1] if state["first"] else None,
-        first_crack_load_fraction=state["first"][2] / peak[0] if state["first"] and peak[0] > 0 else None)
-    snap_k = np.array(snaps_k)
+        crack, k_at_peak, np.concatenate([run.x_sup, run.x_nose]) - run.xm,
+        max(cfg.support_diameter_mm, cfg.nose_diameter_mm) * 0.5e-3 if run.cyl is not None
+        else cfg.glued_zone_mm * 0.5e-3,
+        first[0] if first else None, first[1] if first else None,
+        first_crack_load_fraction=first[2] / peak[0] if first and peak[0] > 0 else None,
+        start_zone=start)
+    snap_k = np.array(run.snaps_k)
+    snaps_t = run.snaps_t
     heights = np.zeros(len(snaps_t))
     onset = float("nan")
     if crack.found:
@@ -511,21 +610,24 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             heights[s] = float(bz[m].max()) if m.any() else 0.0
         # crack onset: first record where a bond of the main crack's band passed ε0 —
         # found from the snapshots' time, then the load at that time
-        first = next((s for s in range(len(snaps_t)) if np.any(snap_k[s][band] > 1.0)), None)
-        if first is not None:
-            onset = float(np.interp(snaps_t[first], curve["time_s"], curve["load_N"]))
-    geometry = dict(length_m=float(L), width_m=float(B), depth_m=float(D), span_m=span, load_span_m=ls,
-                    mid_x_m=float(xm), bottom_z_m=float(zbot), top_z_m=float(ztop))
+        first_s = next((s for s in range(len(snaps_t)) if np.any(snap_k[s][band] > 1.0)), None)
+        if first_s is not None:
+            onset = float(np.interp(snaps_t[first_s], curve["time_s"], curve["load_N"]))
+    geometry = dict(length_m=float(run.L), width_m=float(run.B), depth_m=float(D), span_m=span,
+                    load_span_m=run.ls, mid_x_m=float(run.xm), bottom_z_m=float(run.zbot),
+                    top_z_m=float(run.ztop))
+    if run.notch > 0:
+        geometry.update(notch_depth_m=run.notch, notch_width_m=cfg.notch_width_mm * 1e-3)
     return FlexureResult(
         curve=curve, peak_load_N=peak[0], crosshead_at_peak_m=peak[1], deflection_at_peak_m=peak[2],
         strength=strength, crack=crack, validity=validity, crack_height_m=heights,
-        snapshot_time_s=np.asarray(snaps_t), snapshot_kappa_rel=snap_k, snapshot_positions=np.array(snaps_x),
+        snapshot_time_s=np.asarray(snaps_t), snapshot_kappa_rel=snap_k, snapshot_positions=np.array(run.snaps_x),
         bond_pairs=sim.bond_pairs, bond_contact_x_m=bx, bond_contact_z_m=bz,
         final_omega=bs["omega"], load_at_first_damage_N=state["first_load"], load_at_crack_onset_N=onset,
-        steps=sim.step_count, wall_s=wall, dt=dt, n_spheres=sim.n, n_bonds=sim.n_bonds,
+        steps=sim.step_count, wall_s=run.wall, dt=run.dt, n_spheres=sim.n, n_bonds=sim.n_bonds,
         quasi_static_ratio=float(state["qs"]), geometry=geometry, config=cfg.to_dict(),
-        params=params.as_dict(), positions0=pos0, positions=sim.positions, radii=rad0, bearings=bearings)
-
+        params=run.params.as_dict(), positions0=run.pos0, positions=sim.positions, radii=run.rad0,
+        bearings=run.bearings)
 
 # ------------------------------------------------------------------------------------------ stage I/O
 _SCALARS = ("peak_load_N", "crosshead_at_peak_m", "deflection_at_peak_m", "load_at_first_damage_N",

@@ -163,7 +163,7 @@ def test_crosshead_in_metres(good):
     (lambda d: d["material"].__setitem__("E_GPa", float("nan")), "material.E_GPa", "finite"),
     (lambda d: d["setup"].__setitem__("span_mm", 600.0), "setup.span_mm", "longer than the specimen"),
     (lambda d: d["setup"].__setitem__("load_span_mm", 450.0), "setup.load_span_mm", "shorter than the span"),
-    (lambda d: d["setup"].__setitem__("loading", "cmod"), "setup.loading", "crosshead"),
+    (lambda d: d["setup"].__setitem__("loading", "load"), "setup.loading", "crosshead"),
     (lambda d: d["specimen"].__setitem__("mass_kg", 11800.0), "specimen.mass_kg", "grams"),
     (lambda d: d["material"].__setitem__("E_MPa", d["material"].pop("E_GPa")), "material.E_MPa", "units are part"),
 ])

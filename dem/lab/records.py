@@ -4,9 +4,17 @@ diagnosis needs: noise level, effective sample size, seating toe.
 A record is a folder::
 
     record.yaml   id; specimen {length_mm, width_mm, depth_mm, mass_kg?};
-                  setup {span_mm, load_span_mm, loading: crosshead, rate_mm_per_s, nose_diameter_mm?};
-                  material {E_GPa, poisson?, density_kg_m3?, fc_MPa?, ft_MPa?, ft_split_MPa?}; notes?
-    curve.csv     time_s, load_N, crosshead_mm [, deflection_mm] [, cmod_mm]
+                  setup {span_mm, load_span_mm (0: centre loading), loading: crosshead | deflection | cmod,
+                         rate_mm_per_s (optional when the curve has no time_s), nose_diameter_mm?,
+                         notch_depth_mm?, notch_width_mm?};
+                  material {E_GPa, poisson?, density_kg_m3?, fc_MPa?, ft_MPa?, ft_split_MPa?,
+                            GF_N_per_m?, max_aggregate_mm?}; notes?
+    curve.csv     [time_s,] load_N [, crosshead_mm] [, deflection_mm] [, cmod_mm]
+                  (time_s and crosshead_mm are required unless the curve has deflection_mm)
+
+``loading``: ``crosshead`` (the machine drives the crosshead at ``rate_mm_per_s``), ``deflection``
+or ``cmod`` (closed loop on the mid-span deflection or the crack-mouth opening, as fracture tests
+are run; the rate is then that channel's).
     cracks.csv    x_mm [, height_mm]      (optional; x from mid-span, + towards the right support)
 
 Units: :class:`Record` keeps the units of the files, which every field name carries (s, N, mm,
@@ -59,8 +67,12 @@ __all__ = [
     "CRACK_COLUMNS",
 ]
 
-#: curve.csv columns: required, then optional.
+#: curve.csv columns: required, then optional (file order: the two together).  time_s and
+#: crosshead_mm may be left out when deflection_mm is there (:data:`CURVE_NEEDED_WITHOUT_DEFLECTION`).
 CURVE_COLUMNS = (("time_s", "load_N", "crosshead_mm"), ("deflection_mm", "cmod_mm"))
+CURVE_NEEDED_WITHOUT_DEFLECTION = ("time_s", "crosshead_mm")
+#: setup.loading: the controlled channel
+LOADINGS = ("crosshead", "deflection", "cmod")
 #: cracks.csv columns: required, then optional.
 CRACK_COLUMNS = (("x_mm",), ("height_mm",))
 #: Fewest rows a curve may have.
@@ -76,6 +88,8 @@ _RANGES = {
     "ft_split_MPa": (0.1, 30.0, "Pa, kPa or psi instead of MPa?"),
     "rate_mm_per_s": (1e-7, 1000.0, "mm/min or m/s instead of mm/s?"),
     "nose_diameter_mm": (1.0, 500.0, "metres or inches instead of mm?"),
+    "GF_N_per_m": (10.0, 2000.0, "N/mm or J/mm2 instead of N/m?"),
+    "max_aggregate_mm": (0.1, 300.0, "metres or inches instead of mm?"),
 }
 _STRESS_RANGE_MPA = (0.05, 50.0)
 
@@ -105,9 +119,11 @@ class Specimen:
 class Setup:
     span_mm: float
     load_span_mm: float
-    rate_mm_per_s: float
+    rate_mm_per_s: float | None = None
     loading: str = "crosshead"
     nose_diameter_mm: float | None = None
+    notch_depth_mm: float | None = None
+    notch_width_mm: float | None = None
 
 
 @dataclass(frozen=True)
@@ -118,15 +134,18 @@ class Material:
     fc_MPa: float | None = None
     ft_MPa: float | None = None
     ft_split_MPa: float | None = None
+    GF_N_per_m: float | None = None
+    max_aggregate_mm: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
 class Curve:
-    """The load curve as 1-D float arrays of equal length (units in the names)."""
+    """The load curve as 1-D float arrays of equal length (units in the names); ``time_s`` and
+    ``crosshead_mm`` are None in a record that gives ``deflection_mm`` without them."""
 
-    time_s: np.ndarray
-    load_N: np.ndarray
-    crosshead_mm: np.ndarray
+    time_s: np.ndarray | None = None
+    load_N: np.ndarray = None
+    crosshead_mm: np.ndarray | None = None
     deflection_mm: np.ndarray | None = None
     cmod_mm: np.ndarray | None = None
 
@@ -142,7 +161,7 @@ class Curve:
         return out
 
     def __len__(self) -> int:
-        return len(self.time_s)
+        return len(self.load_N)
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,7 +181,7 @@ class Record:
     specimen: Specimen
     setup: Setup
     material: Material
-    curve: Curve
+    curve: Curve | None  # None: a test to predict (load_record(require_curve=False))
     cracks: Cracks | None = None
     notes: str | None = None
     path: Path | None = None
@@ -192,13 +211,14 @@ def peak_flexural_stress_MPa(load_N: float, span_mm: float, load_span_mm: float,
 _SCHEMA: dict[str, tuple[type, tuple[tuple[str, bool], ...]]] = {
     # section: (class, ((key, required), ...))
     "specimen": (Specimen, (("length_mm", True), ("width_mm", True), ("depth_mm", True), ("mass_kg", False))),
-    "setup": (Setup, (("span_mm", True), ("load_span_mm", True), ("loading", True), ("rate_mm_per_s", True),
-                      ("nose_diameter_mm", False))),
+    "setup": (Setup, (("span_mm", True), ("load_span_mm", True), ("loading", True), ("rate_mm_per_s", False),
+                      ("nose_diameter_mm", False), ("notch_depth_mm", False), ("notch_width_mm", False))),
     "material": (Material, (("E_GPa", True), ("poisson", False), ("density_kg_m3", False), ("fc_MPa", False),
-                            ("ft_MPa", False), ("ft_split_MPa", False))),
+                            ("ft_MPa", False), ("ft_split_MPa", False), ("GF_N_per_m", False),
+                            ("max_aggregate_mm", False))),
 }
 _TOP_KEYS = ("id", "specimen", "setup", "material", "notes")
-_UNIT_SUFFIXES = ("_mm", "_m", "_cm", "_in", "_inch", "_kg", "_g", "_t", "_GPa", "_MPa", "_kPa", "_Pa", "_psi",
+_UNIT_SUFFIXES = ("_N_per_m", "_N_per_mm", "_J_per_m2", "_mm", "_m", "_cm", "_in", "_inch", "_kg", "_g", "_t", "_GPa", "_MPa", "_kPa", "_Pa", "_psi",
                   "_ksi", "_kg_m3", "_g_cm3", "_t_m3", "_mm_per_s", "_mm_per_min", "_m_per_s", "_in_per_min")
 
 
@@ -289,10 +309,10 @@ def _parse_yaml(d: Any, file, lines: Mapping[str, int]) -> tuple[dict, list[str]
                     raise RecordError(file, "missing required key", field=name)
                 continue
             if k == "loading":
-                if sec[k] != "crosshead":
-                    raise RecordError(file, f"must be 'crosshead' (the only loading the format has), got {sec[k]!r}",
-                                      field=name, line=lines.get(name))
-                vals[k] = "crosshead"
+                if sec[k] not in LOADINGS:
+                    raise RecordError(file, f"must be one of {', '.join(LOADINGS)} (the controlled channel), "
+                                            f"got {sec[k]!r}", field=name, line=lines.get(name))
+                vals[k] = sec[k]
                 continue
             vals[k] = _number(file, name, sec[k], lines)
         out[section] = cls(**vals)
@@ -313,7 +333,7 @@ def _check_yaml_values(out: dict, file, lines: Mapping[str, int]) -> None:
     for name, v in (("specimen.length_mm", sp.length_mm), ("specimen.width_mm", sp.width_mm),
                     ("specimen.depth_mm", sp.depth_mm), ("setup.span_mm", st.span_mm),
                     ("setup.rate_mm_per_s", st.rate_mm_per_s), ("material.E_GPa", mat.E_GPa)):
-        if v <= 0:
+        if v is not None and v <= 0:
             raise RecordError(file, f"must be > 0, got {v:g}", field=name, line=lines.get(name))
     if st.load_span_mm < 0:
         raise RecordError(file, f"must be >= 0 (0 = centre-point loading), got {st.load_span_mm:g}",
@@ -337,6 +357,16 @@ def _check_yaml_values(out: dict, file, lines: Mapping[str, int]) -> None:
     if st.load_span_mm >= st.span_mm:
         raise RecordError(file, f"load span {st.load_span_mm:g} mm must be shorter than the span {st.span_mm:g} mm",
                           field="setup.load_span_mm", line=lines.get("setup.load_span_mm"))
+    if st.notch_depth_mm is not None and not (0 < st.notch_depth_mm < sp.depth_mm):
+        raise RecordError(file, f"notch depth {st.notch_depth_mm:g} mm must be > 0 and less than the depth "
+                                f"{sp.depth_mm:g} mm", field="setup.notch_depth_mm", line=lines.get("setup.notch_depth_mm"))
+    if st.notch_width_mm is not None:
+        if st.notch_depth_mm is None:
+            raise RecordError(file, "a notch width needs setup.notch_depth_mm", field="setup.notch_width_mm",
+                              line=lines.get("setup.notch_width_mm"))
+        if not (0 < st.notch_width_mm < 0.5 * st.span_mm):
+            raise RecordError(file, f"notch width {st.notch_width_mm:g} mm must be > 0 and under half the span",
+                              field="setup.notch_width_mm", line=lines.get("setup.notch_width_mm"))
     if sp.mass_kg is not None:
         if sp.mass_kg <= 0:
             raise RecordError(file, f"must be > 0, got {sp.mass_kg:g}", field="specimen.mass_kg", line=lines.get("specimen.mass_kg"))
@@ -409,11 +439,34 @@ def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...]
     return {header[j]: arr[:, i].copy() for i, j in enumerate(use)}, np.asarray(lines, dtype=int)
 
 
+def _check_columns(cols: Mapping[str, np.ndarray], file, st: Setup, yfile=None) -> None:
+    """The column rules beyond the header: time_s and crosshead_mm unless deflection_mm is there;
+    a stated rate when the curve has a time channel."""
+    if "deflection_mm" not in cols:
+        for k in CURVE_NEEDED_WITHOUT_DEFLECTION:
+            if k not in cols:
+                raise RecordError(file, "missing required column (required unless the curve has deflection_mm)",
+                                  line=1, field=k)
+    if "time_s" in cols and st.rate_mm_per_s is None:
+        raise RecordError(yfile or file, "missing required key (the curve has a time channel: state the loading "
+                                         "rate, or leave time_s out)", field="setup.rate_mm_per_s")
+    if st.loading != "crosshead" and {"crosshead": "crosshead_mm", "deflection": "deflection_mm",
+                                      "cmod": "cmod_mm"}[st.loading] not in cols:
+        raise RecordError(file, f"missing required column (setup.loading is {st.loading!r})", line=1,
+                          field=f"{st.loading}_mm")
+
+
 def _check_curve(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Specimen, st: Setup) -> None:
-    t, P, x = cols["time_s"], cols["load_N"], cols["crosshead_mm"]
-    n = len(t)
+    P = cols["load_N"]
+    n = len(P)
     if n < MIN_CURVE_ROWS:
         raise RecordError(file, f"has {n} data rows, at least {MIN_CURVE_ROWS} are needed")
+    if "time_s" not in cols:
+        _check_peak_and_ranges(cols, lines, file, sp, st)
+        if "deflection_mm" in cols and np.ptp(cols["deflection_mm"]) <= 0:
+            raise RecordError(file, "the deflection never changes", field="deflection_mm")
+        return
+    t = cols["time_s"]
     bad = np.nonzero(np.diff(t) < 0)[0]
     if bad.size:
         i = bad[0] + 1
@@ -423,6 +476,26 @@ def _check_curve(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Sp
         raise RecordError(file, f"time does not advance (every row at {t[0]:g} s)", line=int(lines[-1]), field="time_s")
     if t[0] < 0:
         raise RecordError(file, f"time must be >= 0, got {t[0]:g}", line=int(lines[0]), field="time_s")
+    _check_peak_and_ranges(cols, lines, file, sp, st)
+    # the controlled channel must move at roughly the stated rate (catches s/min or mm/m mix-ups)
+    name = {"crosshead": "crosshead_mm", "deflection": "deflection_mm", "cmod": "cmod_mm"}[st.loading]
+    if name not in cols:
+        return
+    x = cols[name]
+    slope = float(np.polyfit(t - t[0], x, 1)[0]) if t[-1] > t[0] else 0.0
+    ratio = slope / st.rate_mm_per_s
+    if slope < 0:
+        raise RecordError(file, f"the {name[:-3]} moves at {slope:.4g} mm/s, backwards: {name} must grow in the "
+                                "loading direction (a sign convention of another machine? multiply by -1)",
+                          field=name)
+    if not (0.2 <= ratio <= 5.0):
+        raise RecordError(file, f"the {name[:-3]} advances at {slope:.4g} mm/s, setup.rate_mm_per_s is "
+                                f"{st.rate_mm_per_s:g} (factor {ratio:.3g}): time or displacement in other units?",
+                          field=name)
+
+
+def _check_peak_and_ranges(cols, lines, file, sp: Specimen, st: Setup) -> None:
+    P = cols["load_N"]
     ipk = int(np.argmax(P))
     if P[ipk] <= 0:
         raise RecordError(file, "the load never becomes positive (compression must be positive)", field="load_N")
@@ -441,17 +514,6 @@ def _check_curve(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Sp
                 raise RecordError(file, f"the channel spans {np.ptp(v):g} mm (to {v[j]:g} mm at this line from "
                                         f"{v[0]:g} mm), more than the beam depth {sp.depth_mm:g} mm (micrometres "
                                         "instead of mm?)", line=int(lines[j]), field=name)
-    # the crosshead must move at roughly the stated rate (catches s/min or mm/m mix-ups)
-    slope = float(np.polyfit(t - t[0], x, 1)[0]) if t[-1] > t[0] else 0.0
-    ratio = slope / st.rate_mm_per_s
-    if slope < 0:
-        raise RecordError(file, f"the crosshead moves at {slope:.4g} mm/s, backwards: crosshead_mm must grow in the "
-                                "loading direction (a sign convention of another machine? multiply by -1)",
-                          field="crosshead_mm")
-    if not (0.2 <= ratio <= 5.0):
-        raise RecordError(file, f"the crosshead advances at {slope:.4g} mm/s, setup.rate_mm_per_s is "
-                                f"{st.rate_mm_per_s:g} (factor {ratio:.3g}): time or displacement in other units?",
-                          field="crosshead_mm")
 
 
 def _check_cracks(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: Specimen) -> None:
@@ -469,8 +531,11 @@ def _check_cracks(cols: Mapping[str, np.ndarray], lines: np.ndarray, file, sp: S
 
 # ----------------------------------------------------------------------------------------- I/O
 
-def load_record(path: str | os.PathLike) -> Record:
-    """Read and check a record folder (or its record.yaml). Raises :class:`RecordError`."""
+def load_record(path: str | os.PathLike, require_curve: bool = True) -> Record:
+    """Read and check a record folder (or its record.yaml). Raises :class:`RecordError`.
+
+    ``require_curve=False`` also reads a folder that describes a test without its result (a
+    record.yaml and no curve.csv: a specimen to predict); its ``curve`` is then None."""
     p = Path(path)
     folder = p.parent if p.name == "record.yaml" else p
     if not folder.is_dir():
@@ -489,8 +554,13 @@ def load_record(path: str | os.PathLike) -> Record:
     lines = _key_lines(text)
     typed, warnings, extra = _parse_yaml(d, yfile, lines)
     cfile = folder / "curve.csv"
-    cols, clines = _read_table(cfile, *CURVE_COLUMNS, warnings=warnings)
-    if not np.all(np.diff(cols["time_s"]) > 0) and np.all(np.diff(cols["time_s"]) >= 0):
+    if not require_curve and not cfile.exists():
+        return Record(typed["id"], typed["specimen"], typed["setup"], typed["material"], None, None,
+                      typed["notes"], folder, extra, warnings)
+    cols, clines = _read_table(cfile, ("load_N",), tuple(c for c in CURVE_COLUMNS[0] + CURVE_COLUMNS[1]
+                                                         if c != "load_N"), warnings=warnings)
+    _check_columns(cols, cfile, typed["setup"], yfile)
+    if "time_s" in cols and not np.all(np.diff(cols["time_s"]) > 0) and np.all(np.diff(cols["time_s"]) >= 0):
         warnings.append(f"{os.fspath(cfile)}: column 'time_s': repeated time stamps (a coarse logger?): kept; the "
                         "diagnosis orders the samples by row")
     _check_curve(cols, clines, cfile, typed["specimen"], typed["setup"])
@@ -566,10 +636,10 @@ def write_record(
     for k in ccols:
         if k not in order:
             raise RecordError(cfile, f"unknown column (allowed: {', '.join(order)})", line=1, field=k)
-    for k in CURVE_COLUMNS[0]:
-        if k not in ccols:
-            raise RecordError(cfile, "missing required column", line=1, field=k)
-    n = len(ccols["time_s"])
+    if "load_N" not in ccols:
+        raise RecordError(cfile, "missing required column", line=1, field="load_N")
+    _check_columns(ccols, cfile, typed["setup"], yfile)
+    n = len(ccols["load_N"])
     for k, v in ccols.items():
         if v.ndim != 1 or len(v) != n:
             raise RecordError(cfile, f"must be a 1-D array of {n} values, got shape {v.shape}", field=k)

@@ -1,0 +1,73 @@
+"""``python -m dem predict``: simulate the specimen and test a record describes and compare."""
+from __future__ import annotations
+
+import json
+import sys
+
+DEFAULT_CALIBRATION = "results/calibration/uniform.h5"
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "predict",
+        help="predict a test record (three- or four-point, notched or not) from its material block",
+        description="Simulate the specimen and test that RECORD_DIR/record.yaml describes, with material "
+        "parameters from its material block (E, ft or fc; the softening calibrated to its GF_N_per_m, else "
+        "fib MC2010's 73 fcm^0.18, by a virtual work-of-fracture test, or with --calibrate-on to the work "
+        "under those records' curves), over packing seeds; compare with its curve when it has one.",
+    )
+    p.add_argument("record", metavar="RECORD_DIR", help="record folder (record.yaml [+ curve.csv])")
+    p.add_argument("--calibrate-on", nargs="+", default=[], metavar="RECORD_DIR",
+                   help="calibrate the softening on these records' load-deflection curves first")
+    p.add_argument("--seeds", type=int, default=3, metavar="N", help="packing seeds 1..N (default 3)")
+    p.add_argument("--material", default=DEFAULT_CALIBRATION, metavar="H5",
+                   help=f"calibration stage file whose parameters are carried to the record's values "
+                        f"(default {DEFAULT_CALIBRATION})")
+    p.add_argument("--particle-mm", type=float, default=None,
+                   help="sphere diameter, mm (default: half the record's material.max_aggregate_mm)")
+    p.add_argument("--no-softening", action="store_true", help="keep the calibration's rel_ductility")
+    p.add_argument("--threads", type=int, default=None, help="numba threads")
+    p.add_argument("--out", default=None, metavar="JSON", help="also write the result here (atomic)")
+    p.add_argument("--json", action="store_true", help="machine-readable result")
+    p.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    import stageio
+    from dem.calibration.material import read_calibration
+    from dem.calibration.predict import predict
+    from dem.lab.records import load_record
+
+    try:
+        if args.seeds < 1:
+            raise ValueError(f"--seeds: must be >= 1, got {args.seeds}")
+        rec = load_record(args.record, require_curve=False)
+        on = [load_record(r) for r in args.calibrate_on]
+        try:
+            cal = read_calibration(args.material)
+        except FileNotFoundError:
+            raise ValueError(f"--material {args.material}: file not found (run the calibration: snakemake "
+                             f"{DEFAULT_CALIBRATION}, or python -m dem calibrate)") from None
+        out = predict(rec, cal, calibrate_on=on, seeds=tuple(range(1, args.seeds + 1)), threads=args.threads,
+                      particle_override_mm=args.particle_mm, calibrate=not args.no_softening,
+                      log=lambda m: print(m, file=sys.stderr))
+    except (ValueError, stageio.StageFileError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    text = json.dumps(out, indent=1)
+    if args.out:
+        stageio.atomic_write_bytes(args.out, text.encode())
+    if args.json:
+        print(text)
+        return 0
+    print(f"record               {out['record']}")
+    print(f"peak load            {out['peak_load_N']:10.1f} N  (s.d. {out['peak_load_sd_N']:.1f} N over "
+          f"{len(out['seeds'])} seeds)" + (f"   record {out['record_peak_load_N']:.1f} N, "
+                                           f"{out['peak_error_percent']:+.1f} %" if "record_peak_load_N" in out else ""))
+    print(f"nominal strength     {out['nominal_strength_MPa']:10.3f} MPa  ({out['nominal_strength_formula']})")
+    print(f"deflection at peak   {out['deflection_at_peak_mm']:10.4f} mm")
+    print(f"work of fracture     {out['work_of_fracture_N_per_m']:10.1f} N/m (to {out['curve'][-1][0]:.3f} mm)")
+    if "rmse_N" in out:
+        print(f"rmse vs record       {out['rmse_N']:10.1f} N")
+    print(f"wall                 {out['wall_s']:10.1f} s")
+    return 0

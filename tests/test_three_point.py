@@ -1,0 +1,210 @@
+"""Three-point bending of notched beams, the work of fracture, the softening calibration, the
+record fields of fracture tests and ``python -m dem predict``'s input errors."""
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+from dem.calibration import fracture
+from dem.experiments import analysis, flexure
+from dem.lab import records as rec
+from dem.model.cpm import CpmParams
+
+
+# ------------------------------------------------------------------------------ work of fracture
+def test_work_of_fracture_is_the_area_over_the_ligament_plus_self_weight():
+    # a triangle: rises to 1000 N at 0.1 mm, back to 0 at 0.5 mm -> W0 = 0.5 * 1000 * 0.5e-3 = 0.25 J
+    d = np.array([0.0, 0.1e-3, 0.5e-3])
+    P = np.array([0.0, 1000.0, 0.0])
+    w = analysis.work_of_fracture(d, P, ligament_area_m2=2.5e-3)
+    assert w.work_J == pytest.approx(0.25, rel=1e-12)
+    assert w.GF_N_per_m == pytest.approx(100.0, rel=1e-12)
+    assert w.end_load_fraction == 0.0
+    # RILEM: + m g delta0 (10 N over 0.5 mm = 5 mJ)
+    w2 = analysis.work_of_fracture(d, P, 2.5e-3, self_weight_N=10.0)
+    assert w2.GF_N_per_m == pytest.approx((0.25 + 10.0 * 0.5e-3) / 2.5e-3, rel=1e-12)
+    # cut at 0.3 mm: the load there is 500 N, the work 0.05 + (1000 + 500)/2 * 0.2e-3 = 0.2 J
+    w3 = analysis.work_of_fracture(d, P, 1.0, end_deflection_m=0.3e-3)
+    assert w3.work_J == pytest.approx(0.2, rel=1e-12) and w3.end_load_fraction == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="ligament_area_m2"):
+        analysis.work_of_fracture(d, P, 0.0)
+
+
+def test_load_at_interpolates_the_first_crossing():
+    d = np.array([0.0, 1.0, 2.0, 3.0])
+    P = np.array([0.0, 10.0, 4.0, 2.0])
+    assert analysis.load_at(d, P, 1.5) == pytest.approx(7.0)
+    assert math.isnan(analysis.load_at(d, P, 4.0))
+
+
+def test_mc2010_fracture_energy():
+    # fib MC2010 eq. 5.1-9: 73 * 55.6^0.18 = 150 N/m (the Hoover concrete, SOURCE.md: ~0.150 N/mm)
+    assert fracture.mc2010_GF_N_per_m(55.6) == pytest.approx(73.0 * 55.6 ** 0.18, rel=1e-12)
+    assert 149.0 < fracture.mc2010_GF_N_per_m(55.6) < 151.0
+    assert fracture.particle_diameter_mm(10.0) == 5.0
+    with pytest.raises(fracture.FractureError, match="max_aggregate_mm"):
+        fracture.particle_diameter_mm(-1.0)
+
+
+# ------------------------------------------------------------------------------ validity rules
+def _crack(x=0.0, h=0.8):
+    return analysis.CrackResult(True, x, h * 0.1, h, 0.5, 10, np.zeros(1), np.zeros(1))
+
+
+def test_start_zone_accepts_a_notch_tip_under_the_nose_and_refuses_an_off_notch_start():
+    bearings = np.array([-0.1, 0.1, 0.0])
+    # first crack at the notch tip, 0.3 of the depth up, right under the central nose: flexural
+    v = analysis.check_validity(_crack(), 5.0, bearings, 0.01, 0.001, 0.3, start_zone=(0.005, 0.35))
+    assert v.valid and v.mode == "flexural"
+    # the same without the start zone is judged a bearing failure (the four-point rule)
+    v = analysis.check_validity(_crack(), 5.0, bearings, 0.01, 0.001, 0.3)
+    assert not v.valid and v.mode == "bearing"
+    # a first crack at the tension face 40 mm off the notch
+    v = analysis.check_validity(_crack(), 5.0, bearings, 0.01, 0.04, 0.05, start_zone=(0.005, 0.35))
+    assert not v.valid and v.mode == "off_start" and "start zone" in v.reasons[0]
+
+
+# ------------------------------------------------------------------------------ softening calibration
+def test_calibrate_softening_finds_the_target_of_a_monotone_measure():
+    # an energy that grows sub-linearly with relDuctility plus an elastic part
+    calls = []
+
+    def measure(p):
+        calls.append(p.rel_ductility)
+        return 20.0 + 4.0 * p.rel_ductility ** 0.8
+
+    res = fracture.calibrate_softening(measure, CpmParams(), target=150.0, tol=0.01)
+    assert res.converged and abs(res.achieved / 150.0 - 1) <= 0.01
+    assert res.runs == len(calls) <= 5
+    assert res.params.rel_ductility == pytest.approx(((150.0 - 20.0) / 4.0) ** 1.25, rel=0.03)
+    with pytest.raises(fracture.FractureError, match="target"):
+        fracture.calibrate_softening(measure, CpmParams(), target=-1.0)
+
+
+# ------------------------------------------------------------------------------ the notched beam
+BEAM = fracture.NotchedBeam(length_mm=90.0, width_mm=20.0, depth_mm=30.0, span_mm=75.0, notch_depth_mm=10.0)
+
+
+@pytest.fixture(scope="module")
+def tiny_runs():
+    """The same small packing (5 mm spheres, ~400) tested plain and notched, to 0.1 mm."""
+    pk = fracture.pack_beam(BEAM, 5.0, seed=3)
+    p = CpmParams()
+    plain = fracture.run_beam(p, fracture.NotchedBeam(**{**BEAM.__dict__, "notch_depth_mm": 0.0}), 5.0, 0.1,
+                              packing=pk, threads=1)
+    notched = fracture.run_beam(p, BEAM, 5.0, 0.1, packing=pk, threads=1)
+    return pk, plain, notched
+
+
+def test_notch_cuts_exactly_the_bonds_across_it_below_its_tip(tiny_runs):
+    pk, plain, notched = tiny_runs
+    xm = 0.5 * BEAM.length_mm * 1e-3
+    i, j = notched.bond_pairs[:, 0], notched.bond_pairs[:, 1]
+    across = (pk.positions[i, 0] - xm) * (pk.positions[j, 0] - xm) < 0
+    below = notched.bond_contact_z_m < BEAM.notch_depth_mm * 1e-3
+    cut = across & below
+    assert cut.sum() == notched.bearings["notch_bonds_cut"] > 0
+    assert np.all(notched.final_omega[cut] > 1 - 1e-9)
+    # the notch makes the beam weaker than the same packing without it
+    assert notched.peak_load_N < 0.9 * plain.peak_load_N
+    # the crack starts at the notch tip (the validity rule of a notched beam)
+    assert notched.validity.mode == "flexural", notched.validity.reasons
+    # nominal strength of centre loading, 1.5 P S / (b D^2)
+    s = notched.summary()
+    P = notched.peak_load_N
+    assert s["flexural_strength_MPa"] == pytest.approx(1.5 * P * 0.075 / (0.02 * 0.03 ** 2) / 1e6, rel=1e-12)
+    # the crack-mouth gauge spans the notch mouth and opens with the deflection
+    assert notched.curve["cmod_m"][-1] > 0.5 * notched.curve["deflection_m"][-1]
+    # the run stopped at the stated net deflection
+    assert notched.curve["deflection_m"][-1] >= 0.1e-3 > notched.curve["deflection_m"][-2]
+
+
+def test_notch_config_errors():
+    with pytest.raises(flexure.FlexureError, match="notch_depth_mm"):
+        flexure.FlexureConfig(notch_depth_mm=-1.0)
+    with pytest.raises(flexure.FlexureError, match="max_deflection_mm"):
+        flexure.FlexureConfig(max_deflection_mm=0.0)
+
+
+# ------------------------------------------------------------------------------ record fields
+def _write(folder, setup=None, material=None, curve="deflection_mm,load_N\n", rows=None):
+    folder.mkdir(parents=True, exist_ok=True)
+    d = {"id": "nb", "specimen": {"length_mm": 223.0, "width_mm": 40.0, "depth_mm": 93.0},
+         "setup": {"span_mm": 202.0, "load_span_mm": 0, "loading": "deflection", "notch_depth_mm": 28.0},
+         "material": {"E_GPa": 34.4, "fc_MPa": 55.6, "GF_N_per_m": 104.0, "max_aggregate_mm": 10.0}}
+    d["setup"].update(setup or {})
+    d["material"].update(material or {})
+    d["setup"] = {k: v for k, v in d["setup"].items() if v is not None}
+    (folder / "record.yaml").write_text(yaml.safe_dump(d, sort_keys=False))
+    if rows is None:
+        x = np.linspace(0, 0.4, 30)
+        rows = [f"{a:.5f},{3000 * a / 0.02 if a < 0.02 else 3000 * math.exp(-(a - 0.02) / 0.05):.3f}" for a in x]
+    (folder / "curve.csv").write_text(curve + "\n".join(rows) + "\n")
+    return folder
+
+
+def test_record_without_time_and_crosshead_reads(tmp_path):
+    r = rec.load_record(_write(tmp_path / "ok"))
+    assert r.curve.time_s is None and r.curve.crosshead_mm is None and len(r.curve) == 30
+    assert r.setup.rate_mm_per_s is None and r.setup.notch_depth_mm == 28.0 and r.setup.loading == "deflection"
+    assert r.material.GF_N_per_m == 104.0 and r.material.max_aggregate_mm == 10.0
+    assert r.peak_stress_MPa == pytest.approx(1.5 * r.peak_load_N * 202 / (40 * 93 ** 2))
+
+
+@pytest.mark.parametrize("kw, file, pattern, field", [
+    (dict(curve="load_N\n", rows=[str(v) for v in range(1, 31)]), "curve.csv", "unless the curve has deflection_mm", "time_s"),
+    (dict(setup={"notch_depth_mm": 93.0}), "record.yaml", "notch depth", "setup.notch_depth_mm"),
+    (dict(setup={"notch_depth_mm": None, "notch_width_mm": 3.0}), "record.yaml", "needs setup.notch_depth_mm",
+     "setup.notch_width_mm"),
+    (dict(setup={"loading": "cmod"}), "curve.csv", "setup.loading is 'cmod'", "cmod_mm"),
+    (dict(material={"GF_N_per_m": 0.104}), "record.yaml", "N/mm", "material.GF_N_per_m"),
+    (dict(setup={"loading": "stroke"}), "record.yaml", "crosshead, deflection, cmod", "setup.loading"),
+])
+def test_record_fracture_fields_errors(tmp_path, kw, file, pattern, field):
+    folder = _write(tmp_path / "bad", **kw)
+    with pytest.raises(rec.RecordError, match=pattern) as ei:
+        rec.load_record(folder)
+    assert ei.value.file.endswith(file) and ei.value.field == field, str(ei.value)
+
+
+def test_record_with_time_needs_a_rate(tmp_path):
+    x = np.linspace(0, 0.4, 30)
+    rows = [f"{a * 100:.4f},{1000 + 2000 * math.sin(a * 7):.3f},{a:.5f}" for a in x]
+    folder = _write(tmp_path / "t", curve="time_s,load_N,crosshead_mm\n", rows=rows, setup={"loading": "crosshead"})
+    with pytest.raises(rec.RecordError, match="time channel") as ei:
+        rec.load_record(folder)
+    assert ei.value.field == "setup.rate_mm_per_s"
+
+
+def test_shipped_hoover_record_and_its_envelope():
+    r = rec.load_record("data/records/hoover_b93")
+    assert r.peak_load_N == pytest.approx(3456.52)  # SOURCE.md: peak of the mean curve 3.457 kN
+    lo = np.loadtxt("data/records/hoover_b93/envelope_min.csv", delimiter=",", skiprows=1)
+    hi = np.loadtxt("data/records/hoover_b93/envelope_max.csv", delimiter=",", skiprows=1)
+    assert lo[:, 1].max() < r.peak_load_N < hi[:, 1].max()
+    # the source's nominal stress column is 1.5 F S / (b D^2) with S = 202.4 mm
+    assert r.peak_stress_MPa == pytest.approx(2.96651 * 3456.52 / 3387.11, rel=2e-3)
+    blind = rec.load_record("data/blind/hoover_b215", require_curve=False)
+    assert blind.curve is None and blind.setup.notch_depth_mm == 65.0
+
+
+# ------------------------------------------------------------------------------ predict CLI errors
+def test_predict_bad_record_one_line_exit_2_nothing_written(tmp_path):
+    folder = _write(tmp_path / "nb", material={"max_aggregate_mm": None, "GF_N_per_m": None})
+    d = yaml.safe_load((folder / "record.yaml").read_text())
+    d["material"].pop("max_aggregate_mm", None)
+    (folder / "record.yaml").write_text(yaml.safe_dump(d))
+    out = tmp_path / "p.json"
+    p = subprocess.run([sys.executable, "-m", "dem", "predict", str(folder), "--material", str(tmp_path / "none.h5"),
+                        "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 2 and not out.exists()
+    assert p.stderr.count("\n") == 1 and "none.h5" in p.stderr
+    bad = _write(tmp_path / "bad", setup={"notch_depth_mm": 100.0})
+    p = subprocess.run([sys.executable, "-m", "dem", "predict", str(bad), "--out", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and not out.exists()
+    assert p.stderr.count("\n") == 1 and "setup.notch_depth_mm" in p.stderr

@@ -20,6 +20,7 @@ include: "workflow/rules/flexure.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/mix.smk"
 include: "workflow/rules/diagnosis.smk"
+include: "workflow/rules/predict.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -35,4 +36,5 @@ rule all:
         [f"{RESULTS}/beams/leave_one_out.md"] if loo_outputs() else [],
         mix_outputs(),
         diagnosis_outputs(),
+        predict_outputs(),
         f"{RESULTS}/report/report.html",

@@ -229,6 +229,7 @@ def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=No
             sim = np.interp(d, grid[ok], mean[ok], right=np.nan)
             m = np.isfinite(sim)
             out["rmse_N"] = float(np.sqrt(np.mean((sim[m] - c.load_N[m]) ** 2)))
+            out["record_curve"] = [[float(a), float(b)] for a, b in zip(c.deflection_mm, c.load_N)]
             out["record_load_at_0p1mm_N"] = float(analysis.load_at(d, c.load_N, 1e-4))
             out["record_work_J"] = fracture.record_work(c.deflection_mm, c.load_N, end_mm)
             out["work_error_percent"] = 100.0 * (out["work_J"] / out["record_work_J"] - 1.0)

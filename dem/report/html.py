@@ -699,10 +699,57 @@ def _section_mixes(sweep: Path | None) -> str:
     return _img(figure_for(sweep, ".png"), "mix sweep") + _table(head, rows) + note
 
 
+def _section_record_predictions(files: list[Path]) -> str:
+    """Each predicted test record (``python -m dem predict`` JSON): its curve against the
+    prediction, and a table of the figures."""
+    if not files:
+        return '<p class="note">No record predictions in this run (no record under predict.records_dir states ' \
+               'material.max_aggregate_mm).</p>'
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows, html = [], []
+    for f in files:
+        try:
+            d = json.loads(Path(f).read_text())
+            curve = np.asarray(d["curve"], float)
+        except (OSError, ValueError, KeyError) as exc:
+            raise ReportError(f"{f}: not a readable record prediction ({exc})") from None
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        if d.get("record_curve"):
+            rc = np.asarray(d["record_curve"], float)
+            ax.plot(rc[:, 0], rc[:, 1] / 1e3, "k-", lw=1.5, label="record")
+        ax.plot(curve[:, 0], curve[:, 1] / 1e3, "C3-", lw=1.2,
+                label=f"DEM prediction (mean of {len(d.get('seeds', []))} seed(s))")
+        ax.set_xlabel("mid-span deflection [mm]")
+        ax.set_ylabel("load [kN]")
+        ax.set_title(str(d.get("record", Path(f).stem)))
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        html.append(f'<img alt="{_e(d.get("record", ""))}" src="{_data_uri(_fig_png(fig))}">')
+        plt.close(fig)
+        rows.append([_e(d.get("record", Path(f).stem)), f"{_n(d['peak_load_N'], 0)} ± {_n(d.get('peak_load_sd_N'), 0)}",
+                     _n(d.get("record_peak_load_N"), 0),
+                     f"{d['peak_error_percent']:+.1f} %" if _finite(d.get("peak_error_percent")) else "—",
+                     _n(d.get("rmse_N"), 0), _n(d.get("nominal_strength_MPa"), 3),
+                     _n(d.get("work_of_fracture_N_per_m"), 1), _g(d.get("rel_ductility"), 4)])
+    head = ["record", "peak DEM N (mean ± s.d.)", "peak record N", "error", "RMSE N", "σN DEM MPa",
+            "work of fracture DEM N/m", "relDuctility"]
+    note = ('<p class="note">The specimen and test of each record.yaml, material from its material block, the '
+            'softening calibrated to its G_F (dem.calibration.predict); the work of fracture is the DEM curve\'s '
+            'to the record\'s last deflection over the ligament.</p>')
+    return "".join(html) + _table(head, rows) + note
+
+
 # ------------------------------------------------------------------------------------ the report
 def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, calibration=(), predictions=(),
                  fitted=(), experiments_csv="data/seed/flexure_tests.csv", config=None,
-                 figures_dir=None, title: str = "concrete-dem: run report", mix_sweep=None) -> Path:
+                 figures_dir=None, title: str = "concrete-dem: run report", mix_sweep=None,
+                 record_predictions=()) -> Path:
     """Write the run's report as one self-contained HTML file ``out_html`` (atomic) and return its path.
 
     gradation, packing, flexure : stage files (paths) of those stages; the PNGs beside gradation and
@@ -716,6 +763,8 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     config : the run's configuration (a mapping; dumped as YAML).
     figures_dir : where figures generated here (calibration curves) are also written as PNG (None: nowhere).
     mix_sweep : the ``mix_sweep`` stage file of the mix what-ifs (its PNG beside it is embedded), or None.
+    record_predictions : ``python -m dem predict`` JSON files (a test record's curve against its
+        prediction, one figure each).
 
     Raises ReportError (a ValueError) naming the file when a stage file is missing or of the wrong
     kind; nothing is written then.
@@ -724,7 +773,8 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     cal_p, pred_p, fit_p = _paths(calibration), _paths(predictions), _paths(fitted)
     audit_p = Path(audit) if audit is not None else None
     mix_p = Path(mix_sweep) if mix_sweep is not None else None
-    for p in [*grad_p, *pack_p, *flex_p, *cal_p, *pred_p, *fit_p] + ([audit_p] if audit_p else []) + ([mix_p] if mix_p else []):
+    rp_p = _paths(record_predictions)
+    for p in [*grad_p, *pack_p, *flex_p, *cal_p, *pred_p, *fit_p, *rp_p] + ([audit_p] if audit_p else []) + ([mix_p] if mix_p else []):
         if not p.is_file():
             raise ReportError(f"{p}: report input not found")
     flex_runs = [(p, _read_flexure(p)) for p in flex_p]
@@ -744,13 +794,14 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
                      f'<p class="note">Experimental table: {_e(table_src)}</p>'
                      + _section_strength(table, table_src, pred_runs, fit_runs)))
     sections.append(("mixes", "Mix what-ifs", _section_mixes(mix_p)))
+    sections.append(("records", "Test records against their prediction", _section_record_predictions(rp_p)))
     sections.append(("audit", "Audit of the experimental records", _section_audit(audit_p)
                      + "<h3>Values used by this report</h3>" + _section_used()))
     stage_files = ([("gradation", p) for p in grad_p] + [("packing", p) for p in pack_p]
                    + [("flexure", p) for p in flex_p] + [("calibration", p) for p in cal_p]
                    + [("prediction", p) for p in pred_p] + [("fit", p) for p in fit_p]
                    + ([("audit", audit_p)] if audit_p else []) + ([("mix sweep", mix_p)] if mix_p else []))
-    extra = [Path(experiments_csv)] if experiments_csv is not None else []
+    extra = ([Path(experiments_csv)] if experiments_csv is not None else []) + rp_p
     sections.append(("provenance", "Provenance", _section_provenance(config, stage_files, extra)))
 
     nav = "<nav>" + "".join(f'<a href="#{k}">{_e(t)}</a>' for k, t, _ in sections) + "</nav>"

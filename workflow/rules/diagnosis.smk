@@ -42,10 +42,28 @@ def diagnosis_references(name):
     return tuple(os.path.basename(str(p)) for p in find_companions(os.path.join(DIAG_RECORDS, name)))
 
 
+def _diagnosable(folder):
+    """The diagnosis's simulators model unnotched beams loaded by the crosshead over time: a
+    record with a notch, or without a time channel (a fracture test's load-deflection curve), is
+    left to the prediction rule (workflow/rules/predict.smk)."""
+    import yaml as _yaml
+
+    try:
+        with open(os.path.join(folder, "record.yaml")) as fh:
+            setup = (_yaml.safe_load(fh) or {}).get("setup") or {}
+        with open(os.path.join(folder, "curve.csv")) as fh:
+            header = [h.strip() for h in fh.readline().lstrip("\ufeff").split(",")]
+    except (OSError, _yaml.YAMLError, AttributeError):
+        return True  # unreadable: the diagnosis names the problem
+    return not (isinstance(setup, dict) and setup.get("notch_depth_mm")) and "time_s" in header
+
+
 def diagnosis_records():
-    """Record folders under the records dir (those with a record.yaml), by name."""
+    """Record folders under the records dir (those with a record.yaml) that the diagnosis reads
+    (:func:`_diagnosable`), by name."""
     names = sorted(os.path.basename(os.path.dirname(p))
-                   for p in _glob.glob(os.path.join(DIAG_RECORDS, "*", "record.yaml")))
+                   for p in _glob.glob(os.path.join(DIAG_RECORDS, "*", "record.yaml"))
+                   if _diagnosable(os.path.dirname(p)))
     if "summary" in names:
         raise ValueError(f"{os.path.join(DIAG_RECORDS, 'summary')}: a record folder may not be named 'summary' "
                          f"(results/diagnosis/summary.csv is the batch table): rename it")

@@ -12,6 +12,7 @@ def report_inputs():
         fitted=fitted_outputs(),
         experiments=os.path.join(SEED_DIR, "flexure_tests.csv"),
         mix_sweep=[p for p in mix_outputs() if p.endswith((".h5", ".png"))],
+        record_predictions=predict_outputs(),
     )
 
 

@@ -146,6 +146,17 @@ properties:
       radius_mm: {type: number, exclusiveMinimum: 0, default: 5.0, description: "DEM sphere radius (simulator: dem)"}
       references: {type: object, additionalProperties: {type: array, items: {type: string}}, default: {}, description: "record -> companion records taken as normal"}
       effects: {type: [array, "null"], items: {type: string}, default: null, description: "candidate effects (null: all the simulator supports)"}
+  predict:
+    description: >-
+      prediction of the test records under records_dir that state their particle size
+      (material.max_aggregate_mm) (workflow/rules/predict.smk, python -m dem predict)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      records_dir: {type: string, default: data/records}
+      seeds: {type: integer, minimum: 1, default: 1, description: "packing seeds 1..N per record"}
+      calibrate_on: {type: object, additionalProperties: {type: array, items: {type: string}}, default: {}, description: "record -> records whose curves calibrate its softening (default: its own GF target)"}
   flexure:
     description: >-
       the flexural test (dem.experiments.flexure.FlexureConfig; lengths in mm, speeds in mm/s); keys left out

@@ -2,7 +2,7 @@
 
 Inputs (named, each a list; any may be empty): gradation, packing, flexure, calibration,
 predictions, fitted; audit (one file or empty); mix_sweep (the mix sweep's .h5 and .png, or
-empty: no what-ifs); experiments (the experimental flexure table,
+empty: no what-ifs); record_predictions (python -m dem predict JSON files); experiments (the experimental flexure table,
 optional: default data/seed/flexure_tests.csv beside the workflow).  Output: html; optional
 output ``figures`` (a folder for the generated figures as PNG).  Params: config (the run's config).
 """
@@ -38,5 +38,6 @@ out = report.build_report(
     experiments_csv=experiments[0], config=dict(cfg) if cfg is not None else None,
     figures_dir=str(figures) if figures else None,
     mix_sweep=mix_sweep[0] if mix_sweep else None,
+    record_predictions=_list("record_predictions"),
 )
 log.info("report written to %s", out)

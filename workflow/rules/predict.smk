@@ -1,0 +1,64 @@
+# Prediction of every test record under predict.records_dir that states its particle size
+# (material.max_aggregate_mm): the specimen and test its record.yaml describes, simulated with
+# the uniform model's calibration carried to its material block, the softening calibrated to its
+# GF target (python -m dem predict RECORD).  results/predict/{record}.json; the report overlays
+# each record's curve and its prediction.
+#
+# config (all optional):
+#   predict:
+#     records_dir: data/records
+#     seeds: 1                # packing seeds 1..N
+#     calibrate_on: {}        # record -> [records whose curves calibrate its softening]
+
+PREDICT = config.get("predict", {}) or {}
+PREDICT_RECORDS = repo_path(PREDICT.get("records_dir", "data/records"))
+
+
+def _states_particle_size(folder):
+    import yaml as _yaml
+
+    try:
+        with open(os.path.join(folder, "record.yaml")) as fh:
+            mat = (_yaml.safe_load(fh) or {}).get("material") or {}
+    except (OSError, _yaml.YAMLError, AttributeError):
+        return False
+    return isinstance(mat, dict) and mat.get("max_aggregate_mm") is not None
+
+
+def predict_records():
+    """Record folders under the records dir that state material.max_aggregate_mm, by name."""
+    return sorted(os.path.basename(os.path.dirname(p))
+                  for p in _glob.glob(os.path.join(PREDICT_RECORDS, "*", "record.yaml"))
+                  if _states_particle_size(os.path.dirname(p)))
+
+
+def predict_outputs():
+    return expand(f"{RESULTS}/predict/{{record}}.json", record=predict_records())
+
+
+def _predict_inputs(wc):
+    names = [wc.record] + list((PREDICT.get("calibrate_on") or {}).get(wc.record, []))
+    return sorted(f for n in names for f in _glob.glob(os.path.join(PREDICT_RECORDS, n, "*"))
+                  if os.path.isfile(f))
+
+
+rule predict:
+    input:
+        record=_predict_inputs,
+        calibration=f"{RESULTS}/calibration/uniform.h5",
+        code=code_inputs("run_predict.py"),
+    output:
+        json=f"{RESULTS}/predict/{{record}}.json",
+    params:
+        record_dir=lambda wc: os.path.join(PREDICT_RECORDS, wc.record),
+        calibrate_on=lambda wc: [os.path.join(PREDICT_RECORDS, n)
+                                 for n in (PREDICT.get("calibrate_on") or {}).get(wc.record, [])],
+        seeds=int(PREDICT.get("seeds", 1)),
+    threads: 2
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    log:
+        f"{RESULTS}/logs/predict_{{record}}.log",
+    script:
+        "../scripts/run_predict.py"

@@ -208,3 +208,31 @@ def test_predict_bad_record_one_line_exit_2_nothing_written(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 2 and not out.exists()
     assert p.stderr.count("\n") == 1 and "setup.notch_depth_mm" in p.stderr
+
+
+# ------------------------------------------------------------------------------ report section
+def test_report_overlays_a_record_and_its_prediction(tmp_path):
+    from dem import report
+
+    pred = {"record": "nb1", "peak_load_N": 3300.0, "peak_load_sd_N": 50.0, "record_peak_load_N": 3456.5,
+            "peak_error_percent": -4.53, "rmse_N": 120.0, "nominal_strength_MPa": 2.9, "work_of_fracture_N_per_m": 98.0,
+            "rel_ductility": 12.5, "seeds": [1, 2], "curve": [[0.0, 0.0], [0.02, 3300.0], [0.4, 200.0]],
+            "record_curve": [[0.0, 0.0], [0.024, 3456.5], [0.43, 118.0]]}
+    jf = tmp_path / "nb1.json"
+    jf.write_text(json.dumps(pred))
+    out = report.build_report(tmp_path / "r.html", experiments_csv="data/seed/flexure_tests.csv",
+                              record_predictions=[jf])
+    html = out.read_text()
+    sec = html[html.index('id="records"'):]
+    sec = sec[:sec.index("</section>")]
+    assert sec.count("data:image/png;base64,") == 1
+    assert "nb1" in sec and "-4.5 %" in sec and "3456" in sec
+    # without predictions the section says why
+    out = report.build_report(tmp_path / "r2.html", experiments_csv="data/seed/flexure_tests.csv")
+    assert "No record predictions in this run" in out.read_text()
+    bad = tmp_path / "bad.json"
+    bad.write_text("{")
+    with pytest.raises(ValueError, match="bad.json"):
+        report.build_report(tmp_path / "r3.html", experiments_csv="data/seed/flexure_tests.csv",
+                            record_predictions=[bad])
+    assert not (tmp_path / "r3.html").exists()

@@ -104,11 +104,15 @@ def record_beam(rec: Record) -> fracture.NotchedBeam:
                                 notch_width_mm=st.notch_width_mm or 0.0, load_span_mm=st.load_span_mm)
 
 
-def end_deflection_mm(rec: Record, default_per_depth: float = 0.3 / 93.0) -> float:
-    """How far to load: the record's last deflection, else ``default_per_depth`` × D."""
+#: how far a record without a load-deflection curve is loaded, mm of net mid-span deflection
+DEFAULT_END_DEFLECTION_MM = 0.3
+
+
+def end_deflection_mm(rec: Record) -> float:
+    """How far to load: the record's last deflection, else :data:`DEFAULT_END_DEFLECTION_MM`."""
     if rec.curve is not None and rec.curve.deflection_mm is not None:
         return float(np.max(rec.curve.deflection_mm))
-    return default_per_depth * rec.specimen.depth_mm
+    return DEFAULT_END_DEFLECTION_MM
 
 
 def simulate_record(rec: Record, params: CpmParams, d_mm: float, seeds=(1,), end_mm: float | None = None,

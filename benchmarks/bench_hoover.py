@@ -73,7 +73,7 @@ if a.b215 or a.only_b215:
 out["wall_s"] = time.perf_counter() - t0
 if a.json:
     json.dump(out, sys.stdout, indent=1, default=float)
-    print()
+    print(flush=True)
 else:
     if "b93" in out:
         b = out["b93"]
@@ -89,4 +89,4 @@ else:
         print(f"B215 (blind) peak {b['peak_N']:.0f} N, sigma_N {b['nominal_strength_MPa']:.3f} MPa; sigma_N(215)/sigma_N(93) "
               f"{b.get('ratio_predicted', float('nan')):.3f} predicted/predicted, {b['ratio_to_measured_b93']:.3f} "
               f"predicted/measured B93; test {TEST_SIZE_RATIO}")
-    print(f"wall {out['wall_s']:.0f} s")
+    print(f"wall {out['wall_s']:.0f} s", flush=True)

@@ -112,12 +112,219 @@ def cmd_run(only=None):
     return 0
 
 
+# ------------------------------------------------------------------- statements of every record
+#: the specimen and setup of the YADE beam (yade_beam.py), mm
+SPECIMEN = {"length_mm": 535.0, "width_mm": 105.0, "depth_mm": 105.0}
+SPAN_MM, LOAD_SPAN_MM = 450.0, 150.0
+#: the material statement of every record of every batch (one YADE material): the peer's prism
+#: runs of the same CPM parameters (shared/peers/yade/README.md): E 27.98 / 27.76 GPa (tension /
+#: compression), fc 27.0 MPa, direct tension 3.24 and 3.66 MPa on two packings (mean 3.45 MPa),
+#: stated as a splitting strength 3.45 / 0.9 = 3.8 MPa (CEB-FIP MC90: fct = 0.9 fct,sp); poisson
+#: 0.2 is the CPM kT/kN ratio, not a measured macroscopic value; density 2500 kg/m3 is the
+#: spheres' material density (the runs have no gravity).
+MATERIAL = {"E_GPa": 27.9, "poisson": 0.2, "density_kg_m3": 2500.0, "fc_MPa": 27.0, "ft_split_MPa": 3.8}
+NOTES = ("Synthetic benchmark record, not a measurement: simulated with YADE 2023.02a (CPM law) by "
+         "benchmarks/yade_records (generate.py); measurement noise added")
+#: measurement chain, drawn per record from the same distributions for every class
+CHAIN = {
+    "rate_mm_per_s": (0.0008, 0.0016),     # stated crosshead rate, uniform
+    "rate_actual_factor": (0.98, 1.02),    # the machine's actual rate / stated, uniform
+    "logger_hz": (2.0, 4.0),               # sampling frequency, uniform (thinned to <= 2000 rows)
+    "t_start_s": (0.5, 3.0),               # logger time of the first sample, uniform
+    "load_noise_N": (8.0, 25.0),           # white noise sd on the load, uniform
+    "load_offset_sd_N": 5.0,               # zero offset of the load cell, normal
+    "crosshead_noise_mm": (0.3e-3, 1.0e-3),  # white noise sd on the crosshead, uniform
+    "deflection_noise_mm": (0.2e-3, 0.6e-3),  # white noise sd on the net deflection (yoke LVDT), uniform
+    "normal_compliance_m_per_N": 3e-9,     # the lab's machine + seating compliance ...
+    "normal_compliance_log_sd": 0.08,      # ... re-seating scatter from test to test, log-normal
+}
+MAX_ROWS = 2000
+
+
+def _ids():
+    """case name -> record id; effect records numbered beam1..6 in a seeded shuffled order."""
+    rng = np.random.default_rng(ID_SHUFFLE_SEED)
+    out = {}
+    for batch in SPLIT:
+        eff = [k for b, k, *_ in CASES if b == batch and not k.startswith("ref")]
+        for n, j in enumerate(rng.permutation(len(eff)), 1):
+            out[f"{batch}_{eff[j]}"] = f"y{batch}_beam{n}"
+        for b, k, *_ in CASES:
+            if b == batch and k.startswith("ref"):
+                out[f"{batch}_{k}"] = f"y{batch}_{k}"
+    return out
+
+
+def find_cracks(dmg, depth=0.105, xc=0.2675, kappa_min=10.0, link=0.012, min_height=0.2):
+    """Cracks from the damage field: bonds with kappa > kappa_min eps0, single-linkage clusters
+    (contact points closer than ``link``); a cluster is a crack when it starts at the bottom face
+    (lowest point < 0.15 depth) and rises at least ``min_height`` of the depth.  x: mean x of the
+    cluster's points in the bottom 0.3 depth (where a crack is seen on the tension face), mm from
+    mid-span; height: its highest point, mm above the bottom face.  Sorted by height, highest first."""
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+    pts = dmg[dmg[:, 4] > kappa_min, :3]
+    if len(pts) == 0:
+        return []
+    pairs = cKDTree(pts).query_pairs(link, output_type="ndarray")
+    from scipy.sparse import coo_matrix
+    g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(pts), len(pts))) if len(pairs) else \
+        coo_matrix((len(pts), len(pts)))
+    n, lab = connected_components(g, directed=False)
+    out = []
+    for c in range(n):
+        p = pts[lab == c]
+        if p[:, 2].min() > 0.15 * depth or np.ptp(p[:, 2]) < min_height * depth:
+            continue
+        low = p[p[:, 2] < 0.3 * depth]
+        out.append({"x_mm": float((low[:, 0].mean() - xc) * 1e3), "height_mm": float(min(p[:, 2].max(), depth) * 1e3),
+                    "n_bonds": int(len(p))})
+    return sorted(out, key=lambda c: -c["height_mm"])
+
+
+def _stiffness(x, P, lo=0.1, hi=0.4):
+    """slope (N/mm) of load on displacement over lo..hi of the peak on the rising branch"""
+    i = int(np.argmax(P))
+    sel = np.zeros(len(P), bool)
+    sel[: i + 1] = True
+    sel &= (P >= lo * P[i]) & (P <= hi * P[i])
+    return float(np.polyfit(x[sel], P[sel], 1)[0])
+
+
+def convert_one(batch, key, effect, env, post, seed, rid):
+    import yaml
+    raw = RAW / f"{batch}_{key}"
+    summ = json.loads((raw / "summary.json").read_text())
+    c = np.loadtxt(raw / "curve.csv", delimiter=",", skiprows=1)
+    t_y, head, defl, F, R = c.T
+    rng = np.random.default_rng(NOISE_SEED_BASE + seed)
+    U = lambda k: float(rng.uniform(*CHAIN[k]))
+    rate = U("rate_mm_per_s")
+    rate_act = rate * U("rate_actual_factor")
+    fs = U("logger_hz")
+    t_start = U("t_start_s")
+    sP, sx, sd = U("load_noise_N"), U("crosshead_noise_mm"), U("deflection_noise_mm")
+    P_off = float(rng.normal(0.0, CHAIN["load_offset_sd_N"]))
+    C0 = CHAIN["normal_compliance_m_per_N"] * math.exp(float(rng.normal(0.0, CHAIN["normal_compliance_log_sd"])))
+    C = C0 + float(post.get("extra_compliance_m_per_N", 0.0))
+    # springs in series: the crosshead = the beam's load-zone displacement + C x load
+    xh = (head + C * F) * 1e3  # mm
+    # crosshead control, quasi-static (CPM is rate independent): the machine advances the crosshead
+    # at a constant rate; where the YADE curve's crosshead would go back (a snap-back through the
+    # machine spring) the real test jumps at constant crosshead: those rows are dropped
+    keep = np.ones(len(xh), bool)
+    run = -np.inf
+    for i, v in enumerate(xh):
+        if v > run:
+            run = v
+        else:
+            keep[i] = False
+    xh_k, F_k, d_k = xh[keep], F[keep], defl[keep] * 1e3
+    xh_k = xh_k - xh_k[0]
+    t_lab = t_start + xh_k / rate_act
+    dur = t_lab[-1] - t_lab[0]
+    fs = min(fs, (MAX_ROWS - 1) / dur)
+    ts = t_lab[0] + np.arange(0.0, dur, 1.0 / fs)
+    n = len(ts)
+    P_s = np.interp(ts, t_lab, F_k) + P_off + rng.normal(0.0, sP, n)
+    x_s = np.interp(ts, t_lab, xh_k) + rng.normal(0.0, sx, n)
+    d_s = np.interp(ts, t_lab, d_k) + rng.normal(0.0, sd, n)
+    dmg = np.loadtxt(raw / "damage.csv", delimiter=",", skiprows=1, ndmin=2)
+    cracks = find_cracks(dmg)
+    folder = OUT / SPLIT[batch] / batch / rid
+    folder.mkdir(parents=True, exist_ok=True)
+    doc = {"id": rid, "specimen": dict(SPECIMEN),
+           "setup": {"span_mm": SPAN_MM, "load_span_mm": LOAD_SPAN_MM, "rate_mm_per_s": round(rate, 6),
+                     "loading": "crosshead"},
+           "material": dict(MATERIAL), "notes": NOTES}
+    (folder / "record.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
+    with open(folder / "curve.csv", "w") as fh:
+        fh.write("time_s,load_N,crosshead_mm,deflection_mm\n")
+        for r in zip(ts, P_s, x_s, d_s):
+            fh.write("%.3f,%.2f,%.6f,%.6f\n" % r)
+    with open(folder / "cracks.csv", "w") as fh:
+        fh.write("x_mm,height_mm\n")
+        for k in cracks:
+            fh.write("%.1f,%.1f\n" % (k["x_mm"], k["height_mm"]))
+    # failure mode: a flexural crack through most of the depth, inside the span
+    main = cracks[0] if cracks else None
+    top = dmg[(dmg[:, 4] > 10.0) & (dmg[:, 2] > 0.105 - 0.02)]
+    flexural = bool(main and main["height_mm"] >= 0.5 * SPECIMEN["depth_mm"] and abs(main["x_mm"]) < SPAN_MM / 2 - 30)
+    truth = {"id": rid, "split": SPLIT[batch], "batch": batch, "case": key, "effect": effect,
+             "effect_parameters": {**{k: float(v) for k, v in env.items()}, **post},
+             "reference": key.startswith("ref"), "packing_seed": seed,
+             "measurement_chain": {"rate_mm_per_s_stated": rate, "rate_mm_per_s_actual": rate_act, "logger_hz": fs,
+                                   "t_start_s": t_start, "load_noise_N": sP, "load_offset_N": P_off,
+                                   "crosshead_noise_mm": sx, "deflection_noise_mm": sd,
+                                   "normal_compliance_m_per_N": C0, "total_compliance_m_per_N": C,
+                                   "rows": n, "yade_rows_dropped_snapback": int((~keep).sum())},
+             "noise_free": {"peak_load_N": float(F.max()), "head_at_peak_mm": float(head[np.argmax(F)] * 1e3),
+                            "stiffness_head_N_per_mm": _stiffness(head * 1e3, F),
+                            "stiffness_crosshead_N_per_mm": _stiffness(xh, F),
+                            "stiffness_deflection_N_per_mm": _stiffness(defl * 1e3, F),
+                            "final_load_fraction": float(F[-1] / F.max())},
+             "cracks": cracks, "failure": {"flexural": flexural,
+                                           "bonds_kappa_gt_10_within_20mm_of_top": int(len(top)),
+                                           "bonds_kappa_gt_10": int((dmg[:, 4] > 10).sum())},
+             "yade": {k: summ[k] for k in ("n_spheres", "n_bonds", "steps", "dt", "pack_s", "run_s", "cpu_s",
+                                           "solid_fraction", "effect_info", "friction_max_total_N", "vel_m_per_s")}}
+    tdir = OUT / SPLIT[batch] / batch / "truth"
+    tdir.mkdir(parents=True, exist_ok=True)
+    (tdir / f"{rid}.json").write_text(json.dumps(truth, indent=1))
+    return truth
+
+
 def cmd_convert():
-    raise NotImplementedError
+    import yaml
+    ids = _ids()
+    done = []
+    for batch, key, effect, env, post, seed in CASES:
+        if not (RAW / f"{batch}_{key}" / "summary.json").exists():
+            print(f"skip {batch}_{key}: no YADE output yet")
+            continue
+        done.append(convert_one(batch, key, effect, env, post, seed, ids[f"{batch}_{key}"]))
+    for batch in SPLIT:
+        recs = [t for t in done if t["batch"] == batch]
+        if not recs:
+            continue
+        refs = [t["id"] for t in recs if t["reference"]]
+        comp = {t["id"]: ([r for r in refs if r != t["id"]] if t["reference"] else list(refs)) for t in
+                sorted(recs, key=lambda t: t["id"])}
+        (OUT / SPLIT[batch] / batch / "companions.yaml").write_text(
+            "# companion (reference) records of each record, folders relative to this folder\n"
+            + yaml.safe_dump(comp, sort_keys=False))
+    return cmd_table()
 
 
 def cmd_table():
-    raise NotImplementedError
+    rows = []
+    for batch in SPLIT:
+        tdir = OUT / SPLIT[batch] / batch / "truth"
+        if not tdir.exists():
+            continue
+        ts = [json.loads(p.read_text()) for p in sorted(tdir.glob("*.json"))]
+        refs = [t for t in ts if t["reference"]]
+        if not refs:
+            continue
+        pk0 = np.mean([t["noise_free"]["peak_load_N"] for t in refs])
+        kx0 = np.mean([t["noise_free"]["stiffness_crosshead_N_per_mm"] for t in refs])
+        kd0 = np.mean([t["noise_free"]["stiffness_deflection_N_per_mm"] for t in refs])
+        for t in sorted(ts, key=lambda t: (not t["reference"], t["id"])):
+            nf = t["noise_free"]
+            par = ", ".join(f"{k} {v:g}" for k, v in t["effect_parameters"].items() if k != "SCATTER_SEED")
+            cr = "; ".join(f"{c['x_mm']:+.0f}/{c['height_mm']:.0f}" for c in t["cracks"][:3])
+            rows.append(f"| {t['id']} | {t['split']} | {t['effect']}{' (ref)' if t['reference'] else ''} | {par} | "
+                        f"{nf['peak_load_N'] / 1e3:.2f} | {nf['peak_load_N'] / pk0 - 1:+.1%} | "
+                        f"{nf['stiffness_crosshead_N_per_mm'] / kx0 - 1:+.1%} | {nf['stiffness_deflection_N_per_mm'] / kd0 - 1:+.1%} | "
+                        f"{nf['final_load_fraction']:.2f} | {cr} | {'yes' if t['failure']['flexural'] else 'NO'} | "
+                        f"{t['yade']['cpu_s']:.0f} |")
+    head = ("| id | split | true effect | parameters | peak kN | peak vs refs | k crosshead vs refs | "
+            "k deflection vs refs | end load / peak | cracks x/height mm | flexural | YADE CPU s |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|")
+    text = head + "\n" + "\n".join(rows)
+    (OUT / "table.md").write_text(text + "\n")
+    print(text)
+    return 0
 
 
 def main(argv):

@@ -239,3 +239,25 @@ def test_diagnosis_rule_runs_on_every_record(tmp_path):
         d = json.loads((tmp_path / "results" / "diagnosis" / f"{name}.json").read_text())
         assert d["simulator"] == "hinge" and d["effect"] and "fit_before" in d
         assert (tmp_path / "results" / "diagnosis" / f"{name}.png").stat().st_size > 1000
+
+
+def test_calibration_is_the_constructor_argument(tmp_path, monkeypatch):
+    """The calibration comes from ``calibration_h5=`` (else the shipped JSON), never from a
+    results/ folder found under the working directory: a changed copy given explicitly is the
+    one used, and a missing file is named."""
+    import json
+
+    from dem.diagnosis.dem_simulator import CALIBRATION_JSON
+
+    d = json.loads(CALIBRATION_JSON.read_text())
+    d["cpm_params"]["young"] = 1.5 * d["cpm_params"]["young"]
+    alt = tmp_path / "cal.json"
+    alt.write_text(json.dumps(d))
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "results" / "calibration").mkdir(parents=True)
+    (tmp_path / "results" / "calibration" / "uniform.h5").write_text("not a stage file")
+    a, b = DemSimulator(), DemSimulator(calibration_h5=alt)
+    assert a.cal["source"] == str(CALIBRATION_JSON) and b.cal["source"] == str(alt)
+    assert b.cal["params"].young == pytest.approx(1.5 * a.cal["params"].young, rel=1e-12)
+    with pytest.raises(DemSimulatorError, match="missing.h5: calibration file not found"):
+        DemSimulator(calibration_h5=tmp_path / "missing.h5")

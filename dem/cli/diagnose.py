@@ -48,6 +48,12 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--effects", default=None, help="comma-separated candidates to try (default all)")
     p.add_argument("--machine-compliance-mm-per-kN", type=float, default=None,
                    help="the lab's normal machine compliance when known (default: from the references, else 0)")
+    p.add_argument("--calibration-h5", metavar="H5", default=None,
+                   help="--simulator dem: the calibration stage file of its CPM parameters (default: the "
+                        "shipped data/calibration_default.json)")
+    p.add_argument("--cache-dir", metavar="DIR", default=None,
+                   help="keep the references' calibration in a stage file here, keyed by the content hash of "
+                        "the references and the simulator's settings, and reuse it for every record")
     p.add_argument("--plot", metavar="PNG", help="write the overlay figure")
     p.add_argument("--out", metavar="JSON", help="also write the JSON result to this file")
     p.add_argument("--h5", metavar="H5", help="also write the 'diagnosis' HDF5 stage file (answer, curves, "
@@ -137,13 +143,13 @@ def summary_handler(args) -> int:
     return 0
 
 
-def make_simulator(name: str):
-    """The simulator named by --simulator (:func:`dem.diagnosis.registry.make_simulator`);
-    an unknown name is a :class:`UsageError` naming the known ones."""
+def make_simulator(name: str, **options):
+    """The simulator named by --simulator (:func:`dem.diagnosis.registry.make_simulator`, with
+    ``options``); an unknown name is a :class:`UsageError` naming the known ones."""
     from dem.diagnosis.registry import make_simulator as _make
 
     try:
-        return _make(name)
+        return _make(name, **options)
     except ValueError as e:
         raise UsageError(f"--simulator {name}: {e}") from None
 
@@ -230,11 +236,14 @@ def handler(args) -> int:
             print("companions found by name: " + (", ".join(refs) if refs else
                                                    "none (no sibling folder named as a control with the same "
                                                    "material): diagnosed without references"), file=sys.stderr)
-        sim = make_simulator(args.simulator)
+        if args.calibration_h5 is not None and args.simulator != "dem":
+            raise UsageError("--calibration-h5: only for --simulator dem")
+        sim = make_simulator(args.simulator, **({"calibration_h5": args.calibration_h5}
+                                                if args.calibration_h5 is not None else {}))
         from dem.diagnosis.core import diagnose
         with _stdout_to_stderr(args.json):
             d = diagnose(args.record, sim, references=refs, budget=args.budget, candidates=cands,
-                         compliance_m_per_N=C)
+                         compliance_m_per_N=C, cache_dir=args.cache_dir)
     except (RecordError, UsageError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

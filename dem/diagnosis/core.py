@@ -1,9 +1,10 @@
 """``diagnose()``: baseline → locate → explain → answer."""
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import json
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -50,6 +51,90 @@ class Calibration:
 
 
 _CAL_CACHE: dict = {}
+#: stage name of the persisted reference calibration (:func:`calibrate_references`, ``cache_dir``)
+CAL_STAGE = "reference_calibration"
+
+
+def _digest_value(h, v) -> None:
+    if isinstance(v, np.ndarray):
+        h.update(str(v.dtype).encode() + str(v.shape).encode())
+        h.update(np.ascontiguousarray(v).tobytes())
+    elif dataclasses.is_dataclass(v) and not isinstance(v, type):
+        for f in dataclasses.fields(v):
+            h.update(f.name.encode())
+            _digest_value(h, getattr(v, f.name))
+    elif isinstance(v, dict):
+        for k in sorted(v, key=str):
+            h.update(str(k).encode())
+            _digest_value(h, v[k])
+    elif isinstance(v, (list, tuple)):
+        h.update(b"[%d" % len(v))
+        for x in v:
+            _digest_value(h, x)
+    else:
+        h.update(repr(v).encode())
+
+
+def record_digest(rec: Record) -> str:
+    """SHA-256 of a record's content (specimen, setup, material, every curve and crack column,
+    extra fields), not of its path, file times or warnings: two copies of one record have the
+    same digest, and any changed value changes it."""
+    h = hashlib.sha256()
+    for f in dataclasses.fields(rec):
+        if f.name in ("path", "warnings", "notes"):
+            continue
+        h.update(f.name.encode())
+        _digest_value(h, getattr(rec, f.name))
+    return h.hexdigest()
+
+
+def simulator_identity(simulator) -> dict:
+    """What a reference calibration depends on besides the records: the simulator's name and
+    settings (the DEM's sphere radius, crosshead, stiffness correction and the SHA-256 of its
+    calibration file's parameters)."""
+    ident = {"name": getattr(simulator, "name", type(simulator).__name__)}
+    for k in ("radius_mm", "crosshead", "stiffness_correction", "max_steps", "flexure"):
+        if hasattr(simulator, k):
+            ident[k] = getattr(simulator, k)
+    cal = getattr(simulator, "cal", None)
+    if isinstance(cal, dict) and "params" in cal:
+        ident["cpm_params"] = hashlib.sha256(repr(cal["params"]).encode()).hexdigest()
+    return ident
+
+
+def calibration_key(refs: Sequence[Record], simulator, budget: int) -> str:
+    """Content key of a reference calibration: SHA-256 over the references' digests
+    (:func:`record_digest`, in order), :func:`simulator_identity` and the budget."""
+    h = hashlib.sha256()
+    for r in refs:
+        h.update(record_digest(r).encode())
+    h.update(json.dumps(simulator_identity(simulator), sort_keys=True, default=str).encode())
+    h.update(str(int(budget)).encode())
+    return h.hexdigest()
+
+
+def _write_calibration(path: Path, key: str, cal: "Calibration") -> None:
+    import stageio
+
+    d = dataclasses.asdict(cal)
+    with stageio.write_stage(path, CAL_STAGE, params={"key": key}) as f:
+        f.attrs["calibration"] = json.dumps(_clean(d))
+
+
+def _read_calibration(path: Path, key: str) -> "Calibration | None":
+    import stageio
+
+    try:
+        with stageio.read_stage(path, CAL_STAGE) as f:
+            if json.loads(f.attrs["params"]).get("key") != key:
+                return None
+            d = json.loads(f.attrs["calibration"])
+    except (OSError, KeyError, ValueError, stageio.StageFileError):
+        return None
+    d["allowance"] = Allowance(**d["allowance"])
+    return Calibration(**d)
+
+
 #: log-standard deviation of the prior on GF around fib MC2010 eq. 5.1-9
 GF_PRIOR_LOG_SD = 0.3
 
@@ -113,7 +198,8 @@ def _E_factor(refs, als, inps, simulator) -> tuple[float, int]:
     return float(f), calls
 
 
-def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: int = 60) -> Calibration:
+def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: int = 60,
+                         cache_dir=None) -> Calibration:
     """Fit the baseline's free material parameters (ft, GF of the surrogate; whatever the
     simulator's ``material`` keys are otherwise) and the lab's normal compliance on companion
     specimens taken as normal: minimise Σ n_eff,i·ln(RSS_i/n_i) + (ln(GF/GF_MC2010)/0.3)² over ft
@@ -123,11 +209,21 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     reference by the linear least squares of compliance.quick_fit at every step; the normal
     compliance = their mean.  Before that, when every reference has a net-deflection channel, the
     stated E is scaled by the references' flexural-to-stated modulus ratio (:func:`_E_factor`),
-    and the baseline of a record uses the record's stated E times that ratio."""
-    key = (tuple(str(r.path) for r in refs), tuple(os.path.getmtime(Path(r.path) / "curve.csv") if r.path else 0
-                                                  for r in refs), getattr(simulator, "name", "?"))
+    and the baseline of a record uses the record's stated E times that ratio.
+
+    Cached by content (:func:`calibration_key`: the references' values, the simulator's settings,
+    the budget) in this process and, with ``cache_dir``, in a ``reference_calibration`` stage file
+    ``cache_dir/refcal_<key>.h5`` that every later diagnosis against the same references reuses
+    (a changed value in a reference changes the key; a renamed or touched file does not)."""
+    key = calibration_key(refs, simulator, budget)
     if key in _CAL_CACHE:
         return _CAL_CACHE[key]
+    cache_file = Path(cache_dir) / f"refcal_{key[:32]}.h5" if cache_dir is not None else None
+    if cache_file is not None and cache_file.is_file():
+        cal = _read_calibration(cache_file, key)
+        if cal is not None:
+            _CAL_CACHE[key] = cal
+            return cal
     als = [align(r) for r in refs]
     inps = [SimInput.from_record(r, strength_required=False) for r in refs]
     Ef, fcalls = _E_factor(refs, als, inps, simulator)
@@ -167,6 +263,8 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     cal = Calibration(ft0 * math.exp(res.x[0]), GF0 * math.exp(res.x[1]), float(np.mean(Cs)), len(refs), calls[0],
                       [str(r.path) for r in refs], Cs, rms, Allowance.from_references(cmps, als), Ef)
     _CAL_CACHE[key] = cal
+    if cache_file is not None:
+        _write_calibration(cache_file, key, cal)
     return cal
 
 
@@ -281,7 +379,8 @@ def _params_out(c: CandidateFit | None, inp: SimInput | None = None) -> dict:
 
 
 def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
-             candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None) -> Diagnosis:
+             candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None,
+             cache_dir=None) -> Diagnosis:
     """Diagnose one record (see :func:`_diagnose_once` for the arguments).
 
     Without references and without a stated machine compliance the baseline's machine is rigid,
@@ -292,7 +391,7 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     compliance fitted on this record is taken as the lab's and the record is diagnosed again on
     top of it: an effect found then is the answer (the compliance is reported in the notes);
     else the first answer stands."""
-    d1 = _diagnose_once(record_dir, simulator, references, budget, candidates, compliance_m_per_N)
+    d1 = _diagnose_once(record_dir, simulator, references, budget, candidates, compliance_m_per_N, cache_dir)
     if references or compliance_m_per_N is not None:
         return d1
     comp = next((c for c in d1.candidates if c["name"] == "compliance"), None)
@@ -326,7 +425,8 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
 
 
 def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
-                   candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None) -> Diagnosis:
+                   candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None,
+                   cache_dir=None) -> Diagnosis:
     """Diagnose one record.
 
     record_dir : a record folder (or a loaded :class:`Record`).
@@ -336,11 +436,12 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     budget : simulator calls per candidate refit (the Laplace step adds 2k²+1).
     candidates : effect names to try (default: all the simulator supports).
     compliance_m_per_N : the lab's normal compliance when known (overrides the references').
+    cache_dir : folder of the references' calibration stage files (:func:`calibrate_references`).
     Raises dem.lab.records.RecordError for a malformed record.
     """
     rec = record_dir if isinstance(record_dir, Record) else load_record(record_dir)
     refs = [r if isinstance(r, Record) else load_record(r) for r in references]
-    cal = calibrate_references(refs, simulator) if refs else None
+    cal = calibrate_references(refs, simulator, cache_dir=cache_dir) if refs else None
     inp, C0, notes = baseline_input(rec, cal, compliance_m_per_N)
     al = align(rec)
     al.allowance = cal.allowance if cal is not None else Allowance()

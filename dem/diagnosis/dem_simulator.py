@@ -8,9 +8,9 @@ What one :meth:`DemSimulator.simulate` does (SI inside):
    length × width × depth with uniform spheres of ``radius_mm`` (default 5 mm, the seed paper's
    10 mm spheres), seeded by ``SimInput.seed``; cached in memory per (dims, radius, seed) and, with
    ``cache_dir``, on disk as packing stage files (:func:`dem.geometry.packing.write_packing`);
-2. material: the calibrated CPM parameters (:func:`dem.calibration.read_calibration` of
-   ``results/calibration/uniform.h5`` when present, else ``data/calibration_default.json``, the
-   same values) mapped by :func:`dem.calibration.scale_params` to the input's E, ν and tensile
+2. material: the calibrated CPM parameters (:func:`dem.calibration.read_calibration` of the
+   ``calibration_h5`` given to the constructor — the workflow passes its calibration stage file —,
+   else the shipped ``data/calibration_default.json``) mapped by :func:`dem.calibration.scale_params` to the input's E, ν and tensile
    strength: ``ft_Pa`` is the direct tensile strength (what :func:`simulator.material_from_record`
    gives); the splitting strength the calibration was made on is ft,split = ft/αsp with αsp = 1
    (fib MC2010 eq. 5.1-8, :func:`dem.model.concrete.splitting_from_fct_MPa`); fc/ft,split is kept at the
@@ -89,8 +89,7 @@ __all__ = ["DemSimulator", "default_calibration_path", "load_calibration", "gaus
            "cpm_params_for", "bond_fields", "DemSimulatorError"]
 
 _ROOT = Path(__file__).resolve().parents[2]
-#: calibration stage file of the default pipeline, and the shipped copy of its values
-CALIBRATION_H5 = _ROOT / "results" / "calibration" / "uniform.h5"
+#: the shipped copy of the default pipeline's calibrated values (used when no calibration is given)
 CALIBRATION_JSON = _ROOT / "data" / "calibration_default.json"
 #: strength factor of a flaw's bonds (a notch-like weak zone; factors must stay > 0)
 FLAW_FACTOR = 0.02
@@ -101,8 +100,9 @@ class DemSimulatorError(ValueError):
 
 
 def default_calibration_path() -> Path:
-    """``results/calibration/uniform.h5`` when present, else ``data/calibration_default.json``."""
-    return CALIBRATION_H5 if CALIBRATION_H5.is_file() else CALIBRATION_JSON
+    """The shipped ``data/calibration_default.json`` (nothing under ``results/`` is read unless
+    given: a calibration stage file is an explicit argument, ``calibration_h5=``)."""
+    return CALIBRATION_JSON
 
 
 def load_calibration(path=None) -> dict:
@@ -268,7 +268,8 @@ class DemSimulator:
     Parameters
     ----------
     radius_mm : sphere radius of the packings (uniform spheres) [mm].
-    calibration : calibration file (.h5 stage file or .json); default :func:`default_calibration_path`.
+    calibration_h5 : calibration file (a ``calibration`` stage file .h5, or the .json copy); None:
+        :func:`default_calibration_path` (the shipped JSON).
     cache_dir : folder for packing stage files (None: memory cache only).
     threads : numba threads for the solver (None: the solver's default).
     flexure : extra :class:`dem.experiments.flexure.FlexureConfig` fields (mm units), e.g. ``{"record_every": 10}``.
@@ -289,13 +290,13 @@ class DemSimulator:
     EFFECTS = ("strength_scatter", "flaw", "surface_damage", "roller_friction", "self_weight",
                "rate_effect", "softening", "compliance")
 
-    def __init__(self, radius_mm: float = 5.0, calibration=None, cache_dir=None, threads: int | None = None,
+    def __init__(self, radius_mm: float = 5.0, calibration_h5=None, cache_dir=None, threads: int | None = None,
                  flexure: dict | None = None, max_steps: int = 200_000, stiffness_correction: bool = True,
                  crosshead: str = "beam"):
         if not (isinstance(radius_mm, (int, float)) and math.isfinite(radius_mm) and radius_mm > 0):
             raise DemSimulatorError(f"radius_mm must be a positive number, got {radius_mm!r}")
         self.radius_mm = float(radius_mm)
-        self.cal = load_calibration(calibration)
+        self.cal = load_calibration(calibration_h5)
         self.cache_dir = None if cache_dir is None else Path(cache_dir)
         self.threads = threads
         self.flexure = dict(flexure or {})

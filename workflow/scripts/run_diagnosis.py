@@ -15,7 +15,8 @@ try:
     from dem.diagnosis.registry import make_simulator
     from dem.diagnosis.report import plot_diagnosis, write_h5, write_json
 
-    sim = make_simulator(p.simulator, radius_mm=p.radius_mm, cache_dir=p.cache_dir, threads=sm.threads)
+    sim = make_simulator(p.simulator, radius_mm=p.radius_mm, cache_dir=p.cache_dir, threads=sm.threads,
+                         calibration_h5=getattr(p, "calibration_h5", None))
     d = diagnose(p.record_dir, sim, references=list(p.references), budget=int(p.budget),
                  candidates=list(p.effects) if p.effects else None)
 except ValueError as exc:  # RecordError and bad settings: one line, nothing written

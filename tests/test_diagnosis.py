@@ -142,27 +142,6 @@ def test_allowance_from_references_rms_with_small_sample_inflation():
     assert d.source == "default" and d.peak == 0.04
 
 
-def test_runner_up_evidence_ratio():
-    from types import SimpleNamespace as NS
-    from dem.diagnosis.fit import runner_up
-    a = NS(name="flaw", delta_bic=40.0, explains=True, params={"depth_m": 0.01})
-    b = NS(name="strength_scatter", delta_bic=37.0, explains=True, params={"cov": 0.2})
-    c = NS(name="softening", delta_bic=60.0, explains=False, params={})  # does not explain: no rival
-    ru = runner_up(a, [a, b, c])
-    assert ru["name"] == "strength_scatter" and ru["bic_gap"] == pytest.approx(3.0)
-    assert ru["evidence_ratio"] == pytest.approx(math.exp(1.5)) and ru["ambiguous"]
-    b.delta_bic = 20.0
-    assert not runner_up(a, [a, b, c])["ambiguous"]
-    assert runner_up(None, [a, b]) is None
-    # a chosen one that won by a rule, not by the BIC (a rival flags a regime the baseline had
-    # right): a rival far ahead is no tie, one just ahead is
-    b.delta_bic = 135.0
-    ru = runner_up(a, [a, b, c])
-    assert ru["bic_gap"] == pytest.approx(-95.0) and not ru["ambiguous"] and ru["not_told_apart"] == []
-    b.delta_bic = 42.0
-    assert runner_up(a, [a, b, c])["ambiguous"]
-
-
 def _mismatches(**sev):
     """Located mismatches by regime with the given severities (flagged at >= FLAG)."""
     from dem.diagnosis.locate import FLAG, Mismatch
@@ -185,38 +164,6 @@ def _cand(name, k, dbic, after):
     return c
 
 
-def test_decide_prefers_a_zero_parameter_prediction_and_needs_a_resolved_flag(F):
-    """decide(): (1) a candidate that leaves every (marginal) flag where it was explains nothing;
-    (2) a prediction with no free parameter within AMBIGUOUS_BIC_GAP of a fitted best one is the
-    answer, outside that gap the better fit is."""
-    mm = _mismatches
-    before = mm(post_peak=2.7, peak=1.5)
-    base = _cand("baseline", 0, 0.0, before)
-    stays = _cand("surface_damage", 2, 40.0, mm(post_peak=2.2, peak=1.0))  # marginal flag not resolved
-    sw = _cand("self_weight", 0, 35.0, mm(post_peak=1.0, peak=1.2))
-    eff, chosen, _ = F.decide(before, base, [stays, sw], None)
-    assert not stays.explains and sw.explains and eff == "self_weight"
-    soft = _cand("softening", 2, 35.0 + F.AMBIGUOUS_BIC_GAP - 1.0, mm(post_peak=0.5, peak=0.5))
-    soft.params = {"GF_factor": 0.4, "sigma1_ratio": 0.2}  # beyond the normal scatter of GF
-    assert F.decide(before, base, [soft, sw], None)[0] == "self_weight"
-    # outside the gap the better fit wins — unless the zero-parameter one is a known load that
-    # leaves nothing flagged (test_decide_known_load_first_then_the_better_fit): here it leaves
-    # the post-peak marginal flag (2.1)
-    sw.comparison = mm(post_peak=2.1, peak=1.2)
-    soft.delta_bic = 35.0 + F.AMBIGUOUS_BIC_GAP + 1.0
-    assert F.decide(before, base, [soft, sw], None)[0] == "softening"
-    # nothing resolved by anyone: with marginal flags only (< FLAG + 1) none, with a clear one unexplained
-    eff, _, why = F.decide(before, base, [stays], None)
-    assert eff == "none" and "marginal" in why
-    before = mm(post_peak=3.5, peak=1.5)
-    assert F.decide(before, _cand("baseline", 0, 0.0, before), [stays], None)[0] == "unexplained"
-    # a marginal flag that a candidate resolves with a decisive gain is not waved away
-    fix = _cand("surface_damage", 2, 40.0, mm(post_peak=1.0, peak=1.0))
-    fix.comparison = mm(post_peak=1.0, peak=1.0)
-    before = mm(post_peak=2.7, peak=1.5)
-    assert F.decide(before, _cand("baseline", 0, 0.0, before), [fix], None)[0] == "surface_damage"
-
-
 def test_small_budget_does_not_crash_a_refit_whose_quick_fit_spent_it(tmp_path):
     """The flaw's quick fit spends its grid of simulator calls before the optimiser starts; a budget
     smaller than that grid ends the refit (noted) instead of raising."""
@@ -226,161 +173,6 @@ def test_small_budget_does_not_crash_a_refit_whose_quick_fit_spent_it(tmp_path):
     d = diagnose(tmp_path / "f", HingeSimulator(), budget=Flaw.QUICK_GRID - 2, candidates=["flaw"])
     fl = [c for c in d.candidates if c["name"] == "flaw"] if isinstance(d.candidates, list) else [d.candidates["flaw"]]
     assert fl and fl[0]["simulator_calls"] >= Flaw.QUICK_GRID
-
-
-def test_decide_known_load_first_then_the_better_fit(F):
-    """A known load (self_weight with the record's density, k = 0) that leaves every regime within
-    tolerance and moves each flag by at least KNOWN_LOAD_MOVE is the answer even when a fitted
-    rival scores better (what it gains beyond that is model error); one that leaves a flag, or
-    moves it by less (a load too small to matter), is not."""
-    mm = _mismatches
-    before = mm(peak=3.6, post_peak=2.4)
-    base = _cand("baseline", 0, 0.0, before)
-    soft = _cand("softening", 2, 285.0, mm(peak=0.1, post_peak=0.1))
-    soft.params = {"GF_factor": 0.27, "sigma1_ratio": 0.2}  # beyond GF's normal scatter
-    sw = _cand("self_weight", 0, 263.0, mm(peak=1.1, post_peak=0.7))
-    eff, chosen, why = F.decide(before, base, [soft, sw], None)
-    assert eff == "self_weight" and chosen is sw and "known" in why
-    # a known load that leaves only a marginal flag (post-peak 2.1 < FLAG + 1): still the answer
-    sw2 = _cand("self_weight", 0, 263.0, mm(peak=1.1, post_peak=2.1))
-    soft.explains = False
-    eff, _, why = F.decide(before, base, [soft, sw2], None)
-    assert eff == "self_weight" and "only marginal flags" in why
-    # one that leaves a clear flag (a peak 10 tolerances off brought to 3.5): the better fit
-    before2 = mm(peak=10.0, post_peak=2.4)
-    sw4 = _cand("self_weight", 0, 263.0, mm(peak=3.5, post_peak=0.7))
-    soft.explains = False
-    assert F.decide(before2, _cand("baseline", 0, 0.0, before2), [soft, sw4], None)[0] == "softening"
-    # a known load too small to matter (each flag moved by < 1 tolerance) is not the answer
-    before = mm(post_peak=2.06)
-    soft = _cand("softening", 2, 195.0, mm(post_peak=0.1))
-    soft.params = {"GF_factor": 0.43, "sigma1_ratio": 0.3}
-    sw3 = _cand("self_weight", 0, 15.5, mm(post_peak=1.95))
-    assert F.decide(before, _cand("baseline", 0, 0.0, before), [soft, sw3], None)[0] == "softening"
-
-
-def test_decide_none_when_an_effect_within_normal_variation_reproduces_the_mismatch(F):
-    """A softening fit whose GF is within twice its normal scatter (|ln GF_factor| < 2·0.3) is the
-    baseline's own parameter moved within its uncertainty: when it explains the flags at least as
-    well as any significant candidate the answer is none; a significant candidate that scores
-    better is named."""
-    mm = _mismatches
-    before = mm(post_peak=2.7, crack_height=3.1)
-    base = _cand("baseline", 0, 0.0, before)
-    soft = _cand("softening", 2, 30.0, mm(post_peak=0.1, crack_height=0.5))
-    soft.params = {"GF_factor": 0.757, "sigma1_ratio": 0.265}
-    eff, chosen, why = F.decide(before, base, [soft], None)
-    assert eff == "none" and chosen is None and "normal variation" in why and not soft.explains
-    # a significant rival that scores worse than the normal-variation fit: still none
-    flaw = _cand("flaw", 2, 20.0, mm(post_peak=0.5, crack_height=0.5))
-    assert F.decide(before, base, [soft, flaw], None)[0] == "none"
-    # ... that scores better: named
-    flaw.delta_bic = 40.0
-    assert F.decide(before, base, [soft, flaw], None)[0] == "flaw"
-
-
-def test_diagnose_names_self_weight_on_a_slender_beam_by_its_statics(tmp_path):
-    """A slender beam (span 1.8 m, depth 80 mm) whose record states its density: the diagnosis
-    names self_weight, and its (zero-parameter) prediction lowers the baseline's peak by exactly
-    what statics gives, 2·M_sw/a, M_sw = w/2·(L²/4 − x²) − w·o²/2 at the hinge, w = ρ·g·b·d."""
-    from dem.model.constants import G_STANDARD
-    b = make_batch(2)
-    for i in range(2):
-        generate(tmp_path / f"ref{i}", b, None, "reference", seed=100 + i)
-    generate(tmp_path / "sw", b, "self_weight", "slender", seed=2)
-    d = diagnose(tmp_path / "sw", HingeSimulator(), references=[tmp_path / "ref0", tmp_path / "ref1"])
-    assert d.effect == "self_weight"
-    rec = load_record(tmp_path / "sw")
-    rho = rec.material.density_kg_m3
-    # nothing fitted: the density is the record's own
-    assert d.parameters == {"density_kg_m3": {"value": rho, "uncertainty": 0.0, "at_bound": False}}
-    sw = next(c for c in d.candidates if c["name"] == "self_weight")
-    assert sw["predicted"] is True and sw["k"] == 0
-    L, Lt, a = 1.8, 1.9, (1.8 - 0.6) / 2
-    w = rho * G_STANDARD * 0.100 * 0.080
-    x = d._base_curve.crack_x_m
-    M = 0.5 * w * (L * L / 4 - x * x) - 0.5 * w * ((Lt - L) / 2) ** 2
-    dP = float(d._base_curve.load_N.max() - d._best_curve.load_N.max())
-    assert dP == pytest.approx(2 * M / a, rel=0.03)
-
-
-def test_decide_with_nothing_flagged_tests_only_what_the_record_predicts(F):
-    """No regime flagged: a fitted effect is never the answer, however much it gains (normal
-    variation); an effect the record predicts (stated density / loading rate) is, when it gains
-    more than DELTA_BIC_MIN, moves a regime one tolerance towards the record and flags nothing."""
-    mm = _mismatches
-    before = mm(peak=1.7, post_peak=1.1)
-    base = _cand("baseline", 0, 0.0, before)
-    fitted = _cand("strength_scatter", 1, 50.0, mm(peak=0.1, post_peak=0.5))
-    assert F.decide(before, base, [fitted], None)[0] == "none"
-    sw = _cand("self_weight", 0, 47.0, mm(peak=0.6, post_peak=1.0))
-    sw.predicted = True
-    eff, chosen, why = F.decide(before, base, [fitted, sw], None)
-    assert eff == "self_weight" and chosen is sw and "predicts" in why
-    sw.delta_bic = F.DELTA_BIC_MIN - 1.0  # not decisive
-    assert F.decide(before, base, [fitted, sw], None)[0] == "none"
-    sw.delta_bic = 47.0
-    sw.comparison = mm(peak=0.9, post_peak=2.3)  # it flags the post-peak
-    assert F.decide(before, base, [sw], None)[0] == "none"
-    sw.comparison = mm(peak=1.0, post_peak=1.0)  # moves nothing by a tolerance
-    assert F.decide(before, base, [sw], None)[0] == "none"
-    # a regime pushed up a little but staying within WORSE_FLOOR is not made wrong (a rate
-    # effect stiffens the beam by its DIF on E) ...
-    rate = _cand("rate_effect", 1, 46.7, mm(peak=0.2, post_peak=1.0, initial_stiffness=1.09))
-    rate.predicted, rate.params = True, {"strain_rate_per_s": 1e-3}
-    before2 = mm(peak=1.9, post_peak=1.1, initial_stiffness=0.56)
-    assert F.decide(before2, _cand("baseline", 0, 0.0, before2), [rate], None)[0] == "rate_effect"
-    # ... one pushed beyond it is
-    rate.comparison = mm(peak=0.2, post_peak=1.0, initial_stiffness=1.7)
-    assert F.decide(before2, _cand("baseline", 0, 0.0, before2), [rate], None)[0] == "none"
-
-
-def test_diagnose_tests_the_predicted_self_weight_on_a_null_slender_beam(tmp_path):
-    """A slender beam made WITHOUT self weight whose record states its density: the predicted self
-    weight is tried even when nothing is flagged, and rejected (it lowers the peak the record did
-    not lose): the answer is none, and no fitted candidate was tried."""
-    b = make_batch(2)
-    for i in range(2):
-        generate(tmp_path / f"ref{i}", b, None, "reference", seed=100 + i)
-    generate(tmp_path / "n", b, None, "slender", seed=4)
-    d = diagnose(tmp_path / "n", HingeSimulator(), references=[tmp_path / "ref0", tmp_path / "ref1"])
-    assert d.effect == "none" and not d.mismatch
-    assert [c["name"] for c in d.candidates] == ["self_weight"]
-    assert d.candidates[0]["delta_bic"] < 0
-
-
-def test_decide_names_a_candidate_that_removes_most_of_a_large_mismatch(F):
-    """When no candidate removes every flag, the best significant one that removes at least
-    PARTLY_EXPLAINED (80 %) of the mismatch beyond one tolerance, Σ max(0, s − 1)², is named
-    (with the fraction and what is left in the reason); one that removes less (but at least
-    HALF_EXPLAINED, 50 %) only when no other significant candidate comes within AMBIGUOUS_BIC_GAP
-    of it (:func:`_dominant_partial`); else unexplained."""
-    mm = _mismatches
-    before = mm(peak=9.0, pre_peak=8.0, post_peak=3.7)  # excess 64 + 49 + 7.29 = 120.29
-    base = _cand("baseline", 0, 0.0, before)
-    half = _cand("softening", 2, 600.0, mm(peak=6.0, pre_peak=5.0, post_peak=1.0))  # 25 + 16: 66 % removed
-    half.params = {"GF_factor": 0.3}
-    eff, chosen, why = F.decide(before, base, [half], None)
-    assert eff == "softening" and "removes 66%" in why and "partial" in why and "left: peak, pre_peak" in why
-    rival = _cand("surface_damage", 2, 596.0, mm(peak=7.0, pre_peak=6.0, post_peak=1.0))  # 4 BIC behind: a tie
-    rival.params = {"thickness_m": 0.02, "damage": 0.7}
-    assert F.decide(before, base, [half, rival], None)[0] == "unexplained"
-    third = _cand("softening", 2, 600.0, mm(peak=7.5, pre_peak=6.5, post_peak=1.0))  # 48 % removed: too little
-    third.params = {"GF_factor": 0.3}
-    assert F.decide(before, base, [third], None)[0] == "unexplained"
-    # with only marginal flags, a candidate that removes half of them is not named (none, the marginal rule)
-    marg = mm(peak=2.6, pre_peak=2.4)
-    m_half = _cand("softening", 2, 8.0, mm(peak=2.1, pre_peak=1.9))
-    m_half.params = {"GF_factor": 0.3}
-    assert F.decide(marg, _cand("baseline", 0, 0.0, marg), [m_half], None)[0] == "none"
-    most = _cand("flaw", 2, 400.0, mm(peak=1.0, pre_peak=1.0, post_peak=2.2, peak_displacement=4.1))
-    eff, chosen, why = F.decide(before, base, [half, most], None)
-    assert eff == "flaw" and chosen is most
-    assert f"{1 - (1.2 ** 2 + 3.1 ** 2) / 120.29:.0%}" in why and "post_peak, peak_displacement" in why
-    # one within the normal variation (GF within twice its scatter) is not named, however much it removes
-    normal = _cand("softening", 2, 900.0, mm(peak=1.0, pre_peak=1.0, post_peak=2.2))
-    normal.params = {"GF_factor": 0.9}
-    assert F.decide(before, base, [normal], None)[0] == "unexplained"
 
 
 def _refs_stating_E(tmp_path, batch, factor):
@@ -455,59 +247,6 @@ def test_cli_reference_list_form_and_a_missing_record(batch_dir, tmp_path, capsy
     assert rc == 2 and "RECORD_DIR is missing" in err and "put RECORD_DIR first" in err
 
 
-def test_decide_a_clear_flag_halved_but_still_far_off_is_not_explained(F):
-    """A regime 14 tolerances off brought to 7 is not explained (EXPLAINED_MAX); brought to 3.9 it
-    is (with the other flag resolved)."""
-    mm = _mismatches
-    before = mm(peak=14.0, post_peak=3.0)
-    base = _cand("baseline", 0, 0.0, before)
-    half = _cand("flaw", 2, 600.0, mm(peak=7.0, post_peak=1.0))
-    F.decide(before, base, [half], None)
-    assert not half.explains
-    near = _cand("flaw", 2, 600.0, mm(peak=F.EXPLAINED_MAX - 0.1, post_peak=1.0))
-    F.decide(before, base, [near], None)
-    assert near.explains
-
-
-def test_decide_a_fit_that_changes_the_model_by_less_than_a_tolerance_is_normal_variation(monkeypatch):
-    """A marginal net-stiffness flag (2.22 tolerances: model 11.1 % stiffer, tolerance 5 %) that a
-    fitted effect resolves by moving the model 0.95 tolerance (to 6.35 %) is within a normal
-    specimen's variation: none (own_change < MIN_OWN_CHANGE); a fit that moves it by 2 tolerances
-    is named."""
-    import dem.diagnosis.fit as F
-    from dem.diagnosis.locate import FLAG, Mismatch
-    monkeypatch.setattr(F, "locate", lambda al, after: after)
-
-    def net(v):
-        return [Mismatch("initial_stiffness_net", abs(v) / 5.0, v, "%", flagged=abs(v) / 5.0 >= FLAG),
-                Mismatch("peak", 0.3, 1.5, "%")]
-    before = net(11.1)
-    base = _cand("baseline", 0, 0.0, before)
-    small = _cand("surface_damage", 2, 27.7, net(6.35))
-    eff, chosen, why = F.decide(before, base, [small], None)
-    assert small.change["initial_stiffness_net"] == pytest.approx(0.95)
-    assert eff == "none" and chosen is None and "normal variation" in why and not small.explains
-    big = _cand("surface_damage", 2, 27.7, net(1.1))
-    assert F.decide(before, base, [big], None)[0] == "surface_damage" and big.change["initial_stiffness_net"] == pytest.approx(2.0)
-
-
-def test_decide_known_load_when_the_better_rival_leaves_the_same_flags(F):
-    """No candidate removes every flag (the stiffness is off by the specimen's own modulus): the
-    flaw removes 86 % of the mismatch and scores better, but what the known self weight leaves
-    (the stiffness) the flaw leaves too — the self weight is the answer.  When the known load
-    leaves a flag the rival resolves, the rival is."""
-    mm = _mismatches
-    before = mm(initial_stiffness=3.3, peak=6.46)
-    base = _cand("baseline", 0, 0.0, before)
-    flaw = _cand("flaw", 2, 299.5, mm(initial_stiffness=3.2, peak=1.0))
-    sw = _cand("self_weight", 0, 233.5, mm(initial_stiffness=3.3, peak=1.1))
-    eff, chosen, why = F.decide(before, base, [flaw, sw], None)
-    assert eff == "self_weight" and chosen is sw and "flaw leaves too" in why
-    sw_left = _cand("self_weight", 0, 233.5, mm(initial_stiffness=3.3, peak=2.5))
-    flaw.note = ""
-    assert F.decide(before, base, [flaw, sw_left], None)[0] == "flaw"
-
-
 def test_align_envelope_constant_deflection_and_a_short_curve(tmp_path):
     """align(): an unloading/reloading cycle before the peak is left out (the envelope is
     compared: the aligned rising branch matches the record without the cycle); a constant
@@ -541,24 +280,6 @@ def test_align_envelope_constant_deflection_and_a_short_curve(tmp_path):
     assert als.peak_N > 0 and len(als.grid_m) > 0
 
 
-def test_decide_prefers_an_explaining_effect_the_record_predicts(F):
-    """A record loaded far above the quasi-static rate: the rate effect it predicts explains the
-    higher peak, and a fitted roller friction explains it too with a better BIC — the predicted
-    one is the answer; when the rate effect does not explain the flags, roller friction is."""
-    mm = _mismatches
-    before = mm(peak=3.14, pre_peak=1.3)
-    base = _cand("baseline", 0, 0.0, before)
-    roller = _cand("roller_friction", 1, 335.7, mm(peak=0.87, pre_peak=0.2))
-    rate = _cand("rate_effect", 1, 325.4, mm(peak=1.13, pre_peak=0.3))
-    rate.params = {"strain_rate_per_s": 1e-3}  # MC2010 DIF 1.13 on ft: beyond 2 × 5.7 %
-    rate.predicted = True
-    eff, chosen, why = F.decide(before, base, [roller, rate], None)
-    assert eff == "rate_effect" and chosen is rate and "predicts" in why
-    rate2 = _cand("rate_effect", 1, 325.4, mm(peak=2.5, pre_peak=0.3))
-    rate2.params, rate2.predicted = dict(rate.params), True
-    assert F.decide(before, base, [roller, rate2], None)[0] == "roller_friction"
-
-
 def test_cli_json_stdout_carries_only_the_json(batch_dir, capfd, monkeypatch):
     """With --json, whatever the computation writes to file descriptor 1 (LAPACK prints its
     'DLASCL' complaints there) goes to stderr: stdout parses as JSON."""
@@ -581,32 +302,6 @@ def test_cli_json_stdout_carries_only_the_json(batch_dir, capfd, monkeypatch):
     assert out.lstrip().startswith("{"), out[:200]
     assert json.loads(out)["effect"] in ("none", "compliance")
     assert "DLASCL" in err and "a stray print" in err
-
-
-def test_decide_prefers_an_explanation_that_flags_nothing_new_then_one_that_leaves_nothing(F):
-    """Of two explaining candidates, one that flags a regime the baseline had within tolerance
-    (a notch that makes the net stiffness too soft) loses to one that does not, whatever its BIC;
-    of two that add nothing, one that leaves a marginal flag loses to one that leaves none."""
-    mm = _mismatches
-    before = mm(peak=9.9, post_peak=6.4, initial_stiffness_net=0.6)
-    base = _cand("baseline", 0, 0.0, before)
-    flaw = _cand("flaw", 2, 919.0, mm(peak=1.5, post_peak=1.4, initial_stiffness_net=2.9))
-    scat = _cand("strength_scatter", 1, 824.0, mm(peak=1.9, post_peak=2.7, initial_stiffness_net=0.6))
-    eff, chosen, why = F.decide(before, base, [flaw, scat], None)
-    assert flaw.explains and scat.explains  # both pass the explaining rule (marginal flags allowed)
-    assert eff == "strength_scatter" and "initial_stiffness_net 2.90" in why
-    # nobody clean of new flags: the better BIC stays
-    scat.comparison = mm(peak=1.9, post_peak=2.7, initial_stiffness_net=2.2)
-    assert F.decide(before, base, [flaw, scat], None)[0] == "flaw"
-    # a flag left where the baseline had it against none left: the clean one
-    before = mm(peak=6.6, initial_stiffness_net=2.95, pre_peak=2.3)
-    base = _cand("baseline", 0, 0.0, before)
-    surf = _cand("surface_damage", 2, 340.6, mm(peak=1.7, initial_stiffness_net=2.3, pre_peak=0.4))
-    flaw = _cand("flaw", 2, 332.7, mm(peak=0.6, initial_stiffness_net=0.1, pre_peak=1.0))
-    eff, chosen, why = F.decide(before, base, [surf, flaw], None)
-    assert eff == "flaw" and "leaves initial_stiffness_net 2.30 flagged" in why
-    # and with no rival the one that leaves a marginal flag is still the answer
-    assert F.decide(before, base, [surf], None)[0] == "surface_damage"
 
 
 def test_strength_scatter_reports_the_cracked_section_and_a_weakest_link_cov_uncertainty():
@@ -655,3 +350,125 @@ def test_band_slope_deming_is_right_for_noisy_and_for_smooth_finely_sampled_disp
     k_ols = np.polyfit(xn[sel], P[sel], 1)[0]
     assert k_d == pytest.approx(k_true, rel=0.05)
     assert k_ols < 0.8 * k_true
+
+
+def _cmp(segments, peak=(0.0, 0.0)):
+    """A comparison-like object whose residual is the given curve segments then the peak block."""
+    from types import SimpleNamespace as NS
+    from dem.diagnosis.locate import PEAK_WEIGHT
+    rise, post, defl = (np.asarray(s, float) for s in segments)
+    tail = np.concatenate([np.full(PEAK_WEIGHT, peak[0]), np.full(PEAK_WEIGHT // 2, peak[1])])
+    return NS(residual=np.concatenate([rise, post, defl, tail]), n_crosshead=len(rise), post_residual=post,
+              crack_chi2=0.0, metrics={"rmse_N": 0.0, "peak_error_percent": 0.0})
+
+
+def test_likelihood_is_the_exact_ar1_gaussian():
+    """neg2_log_lik against the dense form xᵀΣ⁻¹x, Σᵢⱼ = σ²ρ^|i−j| (no record noise), segment by
+    segment with each segment's own σ and ρ, plus the peak observations with the rising σ."""
+    from types import SimpleNamespace as NS
+    from dem.diagnosis.fit import Discrepancy, neg2_log_lik
+    rng = np.random.default_rng(3)
+    segs = [rng.normal(size=40), rng.normal(size=25), rng.normal(size=30)]
+    d = Discrepancy((0.02, 0.1, 0.05), (0.9, 0.5, 0.0), "test")
+    al = NS(peak_N=1000.0, noise_N=0.0, discrepancy=d)
+    want = 0.0
+    for x, sd, rho in zip(segs, d.sd_rel, d.rho):
+        i = np.arange(len(x))
+        S = (sd * 1000.0) ** 2 * rho ** np.abs(i[:, None] - i[None, :])
+        want += float(x @ np.linalg.solve(S, x))
+    want += (3.0 ** 2 + 4.0 ** 2) / 20.0 ** 2
+    assert neg2_log_lik(_cmp(segs, (3.0, 4.0)), al) == pytest.approx(want, rel=1e-10)
+
+
+def test_laplace_evidence_of_a_gaussian_likelihood_is_analytic():
+    """A likelihood exp(−½·a·(u − u0)²) in one unit-cube coordinate with a flat prior: Z =
+    ∫₀¹ L du = √(2π/a)·(Φ((1−u0)√a) − Φ(−u0√a)); Laplace gives √(2π/a) (exact for an interior
+    Gaussian), and on a bound the cap at L_max keeps ln Z ≤ 0."""
+    from math import erf, log, pi, sqrt
+    from dem.diagnosis.effects import Param
+    from dem.diagnosis.fit import CandidateFit, _laplace, log_evidence
+    a = 400.0
+    for u0, exact in ((0.4, True), (0.0, False)):
+        g = lambda u: 0.5 * a * (float(u[0]) - u0) ** 2
+        unc, logdet = _laplace([Param("p", 0.0, 1.0, 0.5)], np.array([u0]), g)
+        c = CandidateFit("x", "material", {}, unc, 1, 0, 0.0, 1, 0.0, comparison=None, curve=None)
+        c.log_lik, c.neg_log_prior, c.log_det_hessian, c.n_search = 0.0, 0.0, logdet, 1
+        Phi = lambda z: 0.5 * (1 + erf(z / sqrt(2)))
+        lz = log(sqrt(2 * pi / a) * (Phi((1 - u0) * sqrt(a)) - Phi(-u0 * sqrt(a))))
+        if exact:
+            assert log_evidence(c) == pytest.approx(lz, abs=1e-6)
+            assert unc["p"] == pytest.approx(1 / sqrt(a), rel=1e-6)
+        else:  # half the Gaussian inside the cube: Laplace overstates by ln 2, within the cap
+            assert log_evidence(c) == pytest.approx(lz + log(2), abs=1e-3) and log_evidence(c) <= 0.0
+
+
+def test_decide_by_bayes_factor_with_posterior_and_unexplained(F):
+    """decide(): none below 2·ln B = TWO_LN_B_MIN, the largest evidence above it, unexplained when
+    that one leaves a regime ≥ FLAG + 1 tolerances that it did not halve; the runner-up's Bayes
+    factor and the tie below AMBIGUOUS_2LNB."""
+    mm = _mismatches
+    before = mm(peak=6.0, post_peak=1.0)
+    base = _cand("baseline", 0, 0.0, before)
+    a = _cand("flaw", 2, F.TWO_LN_B_MIN - 0.5, mm(peak=0.5, post_peak=1.0))
+    b = _cand("softening", 2, 3.0, mm(peak=1.0, post_peak=1.0))
+    for c in (a, b):
+        c.log_evidence = c.delta_bic / 2
+    eff, chosen, why = F.decide(before, base, [a, b], None)
+    assert eff == "none" and chosen is None and "2·ln B" in why
+    a.delta_bic, a.log_evidence = 40.0, 20.0
+    eff, chosen, _ = F.decide(before, base, [a, b], None)
+    assert eff == "flaw" and chosen is a and a.explains
+    ru = F.runner_up(a, [a, b])
+    assert ru["name"] == "softening" and ru["bic_gap"] == pytest.approx(37.0) and not ru["ambiguous"]
+    assert ru["evidence_ratio"] == pytest.approx(math.exp(18.5))
+    b.delta_bic = 36.0
+    assert F.runner_up(a, [a, b])["ambiguous"]
+    a.comparison = mm(peak=3.5, post_peak=1.0)  # 6 → 3.5: not halved, still ≥ FLAG + 1
+    eff, chosen, why = F.decide(before, base, [a, b], None)
+    assert eff == "unexplained" and chosen is a and "peak 3.5" in why
+    a.comparison = mm(peak=2.9, post_peak=1.0)  # halved: explained as far as located
+    assert F.decide(before, base, [a, b], None)[0] == "flaw"
+
+
+def test_discrepancy_is_learned_from_the_references_per_segment():
+    from dem.diagnosis.fit import CURVE_MODEL_ERROR, discrepancy_from_references
+    x = np.sin(np.linspace(0, 3, 200))
+    c1 = _cmp([100.0 * x, 500.0 * np.ones(50), np.zeros(30)])
+    c2 = _cmp([-100.0 * x, -500.0 * np.ones(50), np.zeros(30)])
+    d = discrepancy_from_references([c1, c2], [1000.0, 1000.0])
+    assert d.sd_rel[1] == pytest.approx(0.5) and d.rho[1] == pytest.approx(1.0 - 0.005)  # clipped at RHO_MAX
+    assert d.sd_rel[0] == pytest.approx(max(0.1 * math.sqrt(np.mean(x ** 2)), CURVE_MODEL_ERROR))
+    assert d.sd_rel[2] == CURVE_MODEL_ERROR and "2 reference" in d.source
+
+
+def test_the_governing_crack_is_the_one_outside_the_middle_third(tmp_path):
+    """Every crack of cracks.csv is looked at: a fracture outside the middle third (ASTM C78) of at
+    least a quarter of the depth is the crack compared, whatever the tallest says; a shallow one
+    there is not."""
+    from types import SimpleNamespace as NS
+    from dem.diagnosis.simulator import governing_crack
+    rec = lambda x, h: NS(cracks=NS(x_mm=np.array(x, float), height_mm=np.array(h, float)),
+                          setup=NS(load_span_mm=150.0), specimen=NS(depth_mm=105.0))
+    assert governing_crack(rec([-42.0, 120.0], [78.0, 43.0])) == 1
+    assert governing_crack(rec([-42.0, 120.0], [78.0, 20.0])) == 0
+    assert governing_crack(rec([10.0, -60.0], [50.0, 80.0])) == 1
+    assert governing_crack(NS(cracks=None)) is None
+
+
+def test_self_weight_is_in_every_baseline_and_not_a_candidate(tmp_path):
+    """The baseline carries the beam's own weight (the record's density, else 24 kN/m³ / g) and
+    self_weight is not diagnosed; a rate the references share is in the calibration too."""
+    from dem.diagnosis.core import DEFAULT_DENSITY_KG_M3, shared_with_references
+    b = make_batch(1)
+    generate(tmp_path / "r0", b, None, "reference", seed=100)
+    generate(tmp_path / "r1", b, None, "reference", seed=101)
+    generate(tmp_path / "x", b, None, "seed", seed=8)
+    rec = load_record(tmp_path / "x")
+    cal = calibrate_references([load_record(tmp_path / "r0"), load_record(tmp_path / "r1")], HingeSimulator())
+    inp, _, notes = baseline_input(rec, cal)
+    rho = rec.material.density_kg_m3
+    assert inp.effects["self_weight"]["density_kg_m3"] == (rho if rho is not None else DEFAULT_DENSITY_KG_M3)
+    assert set(shared_with_references(rec, cal)) == {"self_weight", "rate_effect"}
+    d = diagnose(tmp_path / "x", HingeSimulator(), references=[tmp_path / "r0", tmp_path / "r1"])
+    assert "self_weight" not in {c["name"] for c in d.candidates}
+    assert abs(sum(d.posterior.values()) - 1.0) < 1e-9 and set(d.posterior) >= {"none"}

@@ -15,7 +15,8 @@ from scipy.optimize import minimize
 from dem.lab.records import Record, load_record
 
 from . import effects
-from .fit import DELTA_BIC_MIN, CandidateFit, Evaluator, decide, refit, runner_up, score_all
+from .fit import (DEFAULT_DISCREPANCY, TWO_LN_B_MIN, CandidateFit, Discrepancy, Evaluator, decide,
+                  discrepancy_from_references, refit, runner_up, score_all)
 from .locate import FLAG, TAU_STIFFNESS, Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
 
@@ -40,6 +41,16 @@ class Calibration:
     allowance: Allowance = field(default_factory=Allowance)
     #: flexural-to-stated modulus ratio measured on the references' net deflection (1: not measured)
     E_factor: float = 1.0
+    #: the likelihood's model discrepancy learned from the references (fit.discrepancy_from_references)
+    discrepancy_sd_rel: tuple = DEFAULT_DISCREPANCY.sd_rel
+    discrepancy_rho: tuple = DEFAULT_DISCREPANCY.rho
+    discrepancy_source: str = DEFAULT_DISCREPANCY.source
+    #: the references' stated loading rates, mm/s (shared conditions: in the calibration)
+    rates_mm_per_s: list[float] = field(default_factory=list)
+
+    @property
+    def discrepancy(self) -> Discrepancy:
+        return Discrepancy(tuple(self.discrepancy_sd_rel), tuple(self.discrepancy_rho), self.discrepancy_source)
 
     def to_dict(self) -> dict:
         return {"ft_MPa": self.ft_Pa / 1e6, "GF_N_per_m": self.GF_N_per_m,
@@ -47,7 +58,8 @@ class Calibration:
                 "simulator_calls": self.simulator_calls, "references": self.references,
                 "per_reference_compliance_mm_per_kN": [c * 1e6 for c in self.per_reference_compliance],
                 "rmse_N": self.rmse_N, "model_error_allowance": self.allowance.to_dict(),
-                "E_factor": self.E_factor}
+                "E_factor": self.E_factor, "discrepancy": self.discrepancy.to_dict(),
+                "rates_mm_per_s": self.rates_mm_per_s}
 
 
 _CAL_CACHE: dict = {}
@@ -140,23 +152,12 @@ GF_PRIOR_LOG_SD = 0.3
 
 
 def _fit_compliance(al, cur) -> float:
+    """A reference's crosshead compliance beyond the model's (:func:`effects.compliance.crosshead_compliance_lsq`),
+    at least 0."""
+    from .effects.compliance import crosshead_compliance_lsq
 
-    class _Ctx:  # what Compliance.quick_fit reads
-        pass
-    ctx = _Ctx()
-    ctx.aligned, ctx.baseline_curve, ctx.base_input, ctx.record = al, cur, None, None
-    P, x = al.load_N, al.crosshead_m
-    ipk = int(np.argmax(P))
-    sel = np.zeros(len(P), bool)
-    sel[: ipk + 1] = True
-    sel &= (P >= 0.1 * P[ipk]) & (P <= 0.9 * P[ipk])
-    jpk = int(np.argmax(cur.load_N))
-    Pm, xm = cur.load_N[: jpk + 1], cur.crosshead_m[: jpk + 1]
-    o = np.argsort(Pm)
-    dx = x[sel] - np.interp(P[sel], Pm[o], xm[o])
-    A = np.column_stack([np.ones(sel.sum()), P[sel]])
-    (_, C), *_ = np.linalg.lstsq(A, dx, rcond=None)
-    return float(max(C, 0.0))
+    C = crosshead_compliance_lsq(al, cur)
+    return float(max(C, 0.0)) if C is not None else 0.0
 
 
 #: bounds of the flexural-to-stated modulus ratio taken from references (outside them the stated
@@ -225,7 +226,7 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
             _CAL_CACHE[key] = cal
             return cal
     als = [align(r) for r in refs]
-    inps = [SimInput.from_record(r, strength_required=False) for r in refs]
+    inps = [with_self_weight(SimInput.from_record(r, strength_required=False), r) for r in refs]
     Ef, fcalls = _E_factor(refs, als, inps, simulator)
     if Ef != 1.0:
         inps = [i.with_material(E_Pa=i.material["E_Pa"] * Ef) for i in inps]
@@ -262,10 +263,43 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     Cs, rms, cmps = state[tuple(np.round(res.x, 10))]
     cal = Calibration(ft0 * math.exp(res.x[0]), GF0 * math.exp(res.x[1]), float(np.mean(Cs)), len(refs), calls[0],
                       [str(r.path) for r in refs], Cs, rms, Allowance.from_references(cmps, als), Ef)
+    disc = discrepancy_from_references(cmps, [al.peak_N for al in als])
+    cal.discrepancy_sd_rel, cal.discrepancy_rho, cal.discrepancy_source = disc.sd_rel, disc.rho, disc.source
+    cal.rates_mm_per_s = [float(r.setup.rate_mm_per_s) for r in refs]
     _CAL_CACHE[key] = cal
     if cache_file is not None:
         _write_calibration(cache_file, key, cal)
     return cal
+
+
+#: density of the self weight when the record states none: normal-weight plain concrete,
+#: 24 kN/m³ (EN 1991-1-1:2002, Table A.1) / g
+DEFAULT_DENSITY_KG_M3 = 24e3 / 9.80665
+#: the record's stated loading rate and its references' count as one condition when within this
+#: factor of each other: the rate effect is then in the calibration, not a candidate
+RATE_SHARED_FACTOR = 3.0
+
+
+def with_self_weight(inp: SimInput, rec: Record) -> SimInput:
+    """``inp`` with the beam's own weight on: the record's density (stated, or its mass over its
+    volume), else DEFAULT_DENSITY_KG_M3.  Self weight is always in the baseline: it is there on
+    every beam, references included."""
+    from .effects.self_weight import _record_density
+
+    rho = _record_density(rec)
+    return inp.with_effect("self_weight", {"density_kg_m3": float(rho if rho is not None else DEFAULT_DENSITY_KG_M3)})
+
+
+def shared_with_references(rec: Record, cal: "Calibration | None") -> list[str]:
+    """Candidate effects the record shares with its references, hence already in the calibrated
+    baseline: ``self_weight`` always (it is in every baseline), ``rate_effect`` when every
+    reference's stated rate is within RATE_SHARED_FACTOR of the record's."""
+    out = ["self_weight"]
+    if cal is not None and cal.rates_mm_per_s:
+        r = float(rec.setup.rate_mm_per_s)
+        if r > 0 and all(q > 0 and max(r / q, q / r) <= RATE_SHARED_FACTOR for q in cal.rates_mm_per_s):
+            out.append("rate_effect")
+    return out
 
 
 def _same_geometry(rec: Record, refs: Sequence[Record], rel: float = 0.10) -> bool:
@@ -295,7 +329,8 @@ def baseline_input(rec: Record, cal: Calibration | None, compliance_m_per_N: flo
         C0 = float(compliance_m_per_N)
         notes.append(f"normal compliance {C0 * 1e6:.4g} mm/kN given by the user")
     mat["machine_compliance_m_per_N"] = C0
-    inp = SimInput.from_record(rec, material=mat)
+    inp = with_self_weight(SimInput.from_record(rec, material=mat), rec)
+    notes.append(f"self weight in the baseline: density {inp.effects['self_weight']['density_kg_m3']:.0f} kg/m³")
     return inp, C0, notes
 
 
@@ -317,6 +352,8 @@ class Diagnosis:
     notes: list[str] = field(default_factory=list)
     runner_up: dict | None = None
     ambiguous: bool = False
+    #: posterior probability of each answer (``none`` and every candidate tried)
+    posterior: dict = field(default_factory=dict)
     # for the figure (not serialised)
     _aligned: Any = field(default=None, repr=False)
     _base_curve: Any = field(default=None, repr=False)
@@ -326,7 +363,7 @@ class Diagnosis:
     def to_dict(self) -> dict:
         keys = ("record", "effect", "parameters", "mismatch", "fit_before", "fit_after", "candidates", "reason",
                 "baseline", "simulator", "simulator_calls", "n_eff", "mismatch_after", "notes", "runner_up",
-                "ambiguous")
+                "ambiguous", "posterior")
         return _clean({k: getattr(self, k) for k in keys})
 
     def to_json(self, **kw) -> str:
@@ -395,7 +432,7 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     if references or compliance_m_per_N is not None:
         return d1
     comp = next((c for c in d1.candidates if c["name"] == "compliance"), None)
-    if comp is None or comp["delta_bic"] is None or comp["delta_bic"] <= DELTA_BIC_MIN:
+    if comp is None or comp["delta_bic"] is None or comp["delta_bic"] < TWO_LN_B_MIN:
         return d1
     if d1.effect == "compliance":
         # what compliance leaves: a marginal peak flag alone is no reason to look further — with
@@ -451,6 +488,9 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
         al.allowance = al.allowance.at_least(Allowance(), "the record's depth/span differ from the references' "
                                                           "by > 10 %: the defaults are the floor")
     al.normal_compliance_m_per_N = C0
+    al.discrepancy = cal.discrepancy if cal is not None else DEFAULT_DISCREPANCY
+    if cal is not None and not _same_geometry(rec, refs):
+        al.discrepancy = al.discrepancy.at_least(DEFAULT_DISCREPANCY, "the record's geometry differs: at least the default")
     if cal is not None and len(cal.per_reference_compliance) > 1 and cal.compliance_m_per_N > 0:
         al.compliance_rel_sd = float(np.std(cal.per_reference_compliance, ddof=1) / cal.compliance_m_per_N)
     notes += al.notes
@@ -465,37 +505,37 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     before = locate(al, base_cmp)
     baseline = CandidateFit("baseline", "-", {}, {}, 0, ev.calls, float(np.dot(base_cmp.residual, base_cmp.residual)),
                             len(base_cmp.residual), base_cmp.crack_chi2, base_cmp, ev.baseline_curve)
-    names = list(candidates) if candidates is not None else effects.names()
+    shared = shared_with_references(rec, cal)
+    names = list(candidates) if candidates is not None else [n for n in effects.names() if n not in shared]
+    if candidates is None:
+        notes.append("in the baseline, not diagnosed (shared with the references or always present): "
+                     + ", ".join(shared))
+    notes.append(f"model discrepancy of the likelihood: {al.discrepancy.source}")
     fits: list[CandidateFit] = []
     skipped = []
-    any_flag = any(m.flagged for m in before)
+    from .effects.specimen import SpecimenVariation, WithSpecimen
+
     for name in names:
         eff = effects.get(name)
-        predicted = eff.predicted(inp, rec)
-        if not (any_flag or predicted):
-            continue  # nothing flagged: only what the record itself predicts is tested
         if not simulator.supports(name):
             skipped.append(name)
             continue
-        f = refit(eff, ev, budget=budget)
-        f.predicted = bool(predicted)
+        f = refit(WithSpecimen(eff), ev, budget=budget + 3 ** (len(eff.params(inp, rec)) + 1))
+        f.predicted = bool(eff.predicted(inp, rec))
         fits.append(f)
-    n_eff = score_all(baseline, fits, al) if fits else float("nan")
+    null = refit(SpecimenVariation(), ev, budget=budget)
+    n_eff = score_all(baseline, fits, al, null=null)
     effect, chosen, reason = decide(before, baseline, fits, al)
-    if chosen is not None:
-        left = [m for m in chosen.mismatch_after if m.flagged]
-        if left and "left:" not in reason:
-            reason += "; still flagged after it: " + ", ".join(f"{m.regime} {m.severity:.1f}" for m in left)
-        if chosen.at_bound:
-            reason += (f"; {', '.join(chosen.at_bound)} at the bound of its range: the record asks for more than "
-                       f"this effect can be within its bounds, so it may be only part of the answer")
+    posterior = {"none": baseline.posterior, **{c.name: c.posterior for c in fits}}
+    if chosen is not None and chosen.at_bound:
+        reason += (f"; {', '.join(chosen.at_bound)} of {chosen.name} at the bound of its range: the record asks for "
+                   f"more than this effect can be within its bounds")
     ru = runner_up(chosen, fits)
-    if ru is not None and ru["bic_gap"] < 0:
-        reason += (f"; {ru['name']} scores better by a BIC gap of {-ru['bic_gap']:.1f} with fitted parameters "
-                   f"(evidence ratio {1 / max(ru['evidence_ratio'], 1e-300):.3g} for it), but see above why it is not the answer")
-    elif ru is not None and ru["ambiguous"]:
+    if ru is not None and ru["ambiguous"]:
         reason += (f"; NOT told apart from {', '.join(ru['not_told_apart'])} on these data (runner-up "
-                   f"{ru['name']}: BIC gap {ru['bic_gap']:.1f}, evidence ratio {ru['evidence_ratio']:.1f})")
+                   f"{ru['name']}: 2·ln B = {ru['bic_gap']:.1f}, Bayes factor {ru['evidence_ratio']:.1f})")
+    if effect == "unexplained":
+        chosen = None  # the best partial candidate is named in the reason, not the answer
     if skipped:
         notes.append(f"not supported by simulator {simulator.name}: {', '.join(skipped)}")
     nflag = sum(m.flagged for m in before)
@@ -516,10 +556,11 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
         baseline={"E_GPa": inp.material["E_Pa"] / 1e9, "ft_MPa": inp.material["ft_Pa"] / 1e6,
                   "GF_N_per_m": inp.material["GF_N_per_m"], "compliance_mm_per_kN": C0 * 1e6,
                   "calibration": cal_d, "regimes": [m.to_dict() for m in before],
-                  "model_error_allowance": al.allowance.to_dict()},
+                  "model_error_allowance": al.allowance.to_dict(), "discrepancy": al.discrepancy.to_dict(),
+                  "effects": dict(inp.effects)},
         simulator=getattr(simulator, "name", type(simulator).__name__), simulator_calls=ev.calls,
         n_eff=n_eff, mismatch_after=[m.to_dict() for m in (chosen.mismatch_after if chosen else before)],
-        notes=notes, runner_up=ru, ambiguous=bool(ru is not None and ru["ambiguous"]),
+        notes=notes, runner_up=ru, ambiguous=bool(ru is not None and ru["ambiguous"]), posterior=posterior,
     )
     d._aligned, d._base_curve, d._best_curve, d._before = al, ev.baseline_curve, (chosen.curve if chosen else None), before
     return d

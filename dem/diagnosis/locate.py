@@ -41,7 +41,7 @@ import numpy as np
 from dem.experiments.analysis import flexural_strength
 from dem.lab.records import effective_sample_size, estimate_noise, seating_toe
 
-from .simulator import SimCurve
+from .simulator import SimCurve, governing_crack
 
 __all__ = ["Aligned", "align", "Comparison", "compare", "Mismatch", "locate", "FLAG",
            "TAU_PEAK", "TAU_STIFFNESS", "TAU_PEAK_DISPLACEMENT", "CRACK_SIGMA_REL", "REGIMES", "Allowance"]
@@ -164,13 +164,15 @@ class Aligned:
     crack_x_m: float | None
     crack_height_m: float | None
     notes: list[str] = field(default_factory=list)
-    x_half_m: float = float("nan")  # where the load first falls below half the peak (post-peak)
+    x_half_m: float = float("nan")  # where the load first falls below drop_level × the peak (post-peak)
     post_x_m: np.ndarray | None = None  # post-peak samples (not interpolated: a drop is one step)
     post_load_N: np.ndarray | None = None
     allowance: Allowance = field(default_factory=Allowance)
     normal_compliance_m_per_N: float = 0.0  # the lab's normal compliance in the baseline
     compliance_rel_sd: float = 0.0  # its test-to-test scatter, relative (TAU_COMPLIANCE at least)
     deflection_load_N: np.ndarray | None = None  # the load samples of deflection_m (same length)
+    #: the fraction of the peak at which the post-peak branches are aligned (see :func:`align`)
+    drop_level: float = 0.5
 
     @property
     def masks(self) -> dict[str, np.ndarray]:
@@ -251,7 +253,12 @@ def align(rec) -> Aligned:
     if len(px) > N_POST:
         sel = np.linspace(0, len(px) - 1, N_POST).round().astype(int)
         px, pP = px[sel], pP[sel]
-    below = np.nonzero(Pk[jp:] < 0.5 * Pk[jp])[0]
+    # the post-peak branches are aligned where each first falls below a level the record reaches:
+    # half the peak, or, for a record stopped higher (at 60 % of its peak, say), halfway between
+    # its peak and its lowest post-peak load
+    lo = float(np.min(Pk[jp:]) / Pk[jp]) if Pk[jp] > 0 else 0.0
+    level = 0.5 if lo < 0.5 else 0.5 * (1.0 + lo)
+    below = np.nonzero(Pk[jp:] < level * Pk[jp])[0]
     x_half = float(x[jp + below[0]]) if below.size else float(x[-1])
     defl = dgrid = dP = None
     if d_raw is not None:
@@ -271,14 +278,14 @@ def align(rec) -> Aligned:
             pass
     sp, st = rec.specimen, rec.setup
     cx = ch = None
-    if rec.cracks is not None and len(rec.cracks.x_mm):
-        i = int(np.argmax(rec.cracks.height_mm)) if rec.cracks.height_mm is not None else 0
+    i = governing_crack(rec)
+    if i is not None:
         cx = float(rec.cracks.x_mm[i]) * 1e-3
         ch = float(rec.cracks.height_mm[i]) * 1e-3 if rec.cracks.height_mm is not None else None
     return Aligned(rec, tk, Pk, x, float(x0 - xs[0]), float(sig), grid, gP, defl, dgrid, dP, pk,
                    float(x[int(np.argmax(Pk))]), sp.depth_mm * 1e-3, st.span_mm * 1e-3, st.load_span_mm * 1e-3,
                    sp.width_mm * 1e-3, cx, ch, notes, x_half, px, pP,
-                   deflection_load_N=None if defl is None else P)
+                   deflection_load_N=None if defl is None else P, drop_level=level)
 
 
 #: load band (fractions of the peak) of the straight part used to align the origins and to
@@ -298,11 +305,11 @@ def _intercept(x, P, pk, band=BAND):
     return float(-c / k) if k > 0 else float("nan")
 
 
-def _half_drop(x, P):
-    """Displacement where the load first falls below half the peak after the peak (the drop of a
-    brittle curve, the middle of a ductile softening branch); the last x if it never does."""
+def _half_drop(x, P, level: float = 0.5):
+    """Displacement where the load first falls below ``level`` × the peak after the peak (the drop
+    of a brittle curve, the middle of a ductile softening branch); the last x if it never does."""
     j = int(np.argmax(P))
-    below = np.nonzero(P[j:] < 0.5 * P[j])[0]
+    below = np.nonzero(P[j:] < level * P[j])[0]
     return float(x[j + below[0]]) if below.size else float(x[-1])
 
 
@@ -393,7 +400,7 @@ def compare(al: Aligned, sim: SimCurve) -> Comparison:
     mP = np.interp(g, xs, env, left=0.0, right=float(env[-1]))
     r = al.grid_load_N - mP
     # post-peak samples: aligned where each curve first falls below half its peak
-    xh_m = _half_drop(xs, Ps)
+    xh_m = _half_drop(xs, Ps, al.drop_level)
     rpost = np.zeros(0)
     if al.post_x_m is not None and len(al.post_x_m):
         u = al.post_x_m - al.x_half_m

@@ -16,7 +16,34 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["SimInput", "SimCurve", "Simulator", "measure", "material_from_record"]
+__all__ = ["SimInput", "SimCurve", "Simulator", "measure", "material_from_record", "governing_crack",
+           "OUTSIDE_CRACK_MIN_HEIGHT"]
+
+#: a crack outside the middle third counts as the fracture's site when it reaches this fraction of
+#: the depth (a surface crack of a few mm is not a fracture)
+OUTSIDE_CRACK_MIN_HEIGHT = 0.25
+
+
+def governing_crack(rec) -> int | None:
+    """Index in ``rec.cracks`` of the crack the diagnosis compares with the model's: every crack
+    of the record is looked at; one outside the middle third (|x| > load span / 2) at least
+    OUTSIDE_CRACK_MIN_HEIGHT of the depth high is the finding (ASTM C78/C78M-22 §9.2: a fracture
+    outside the middle third is reported on its own and changes the strength computed), the
+    tallest of those when there are several; else the tallest crack (the first without heights).
+    None without cracks."""
+    cr = getattr(rec, "cracks", None)
+    if cr is None or len(cr.x_mm) == 0:
+        return None
+    x = np.abs(np.asarray(cr.x_mm, float))
+    h = np.asarray(cr.height_mm, float) if cr.height_mm is not None else None
+    out = x > 0.5 * rec.setup.load_span_mm
+    if h is not None:
+        out &= h >= OUTSIDE_CRACK_MIN_HEIGHT * rec.specimen.depth_mm
+        if out.any():
+            return int(np.flatnonzero(out)[np.argmax(h[out])])
+        return int(np.argmax(h))
+    return int(np.flatnonzero(out)[0]) if out.any() else 0
+
 
 
 

@@ -82,14 +82,14 @@ class Effect:
         """Whether the fitted effect is larger than what a normal specimen already varies by (an
         effect within the normal variation cannot be what a mismatch beyond it is), with the
         reason.  ``aligned``: the record's :class:`dem.diagnosis.locate.Aligned` (its normal
-        compliance and scatter).  Default: True (the fit's own comparison with the record decides)."""
+        compliance and scatter).  Default: True.  Reported; the decision
+        (:func:`dem.diagnosis.fit.decide`) weighs the size through the prior and the evidence."""
         return True, ""
 
     def predicted(self, inp: SimInput, rec) -> bool:
         """Whether the record itself fixes this effect's size (a stated density for the self
         weight, a stated loading rate for the rate effect) and that size is beyond the normal
-        variation of a specimen: such an effect is a prediction that can be tested even where no
-        regime of the baseline is flagged (:func:`dem.diagnosis.fit.decide`).  Default: False."""
+        variation of a specimen (reported with the candidate).  Default: False."""
         return False
 
     def apply(self, inp: SimInput, params: dict[str, Any]) -> SimInput:
@@ -124,10 +124,10 @@ class Effect:
 
 
 def main_crack_x(rec) -> float | None:
-    """x (m, from mid-span) of the record's main visible crack: the tallest, else the first."""
-    if rec is None or rec.cracks is None or len(rec.cracks.x_mm) == 0:
-        return None
-    x = np.asarray(rec.cracks.x_mm, float)
-    if rec.cracks.height_mm is not None:
-        return float(x[int(np.argmax(rec.cracks.height_mm))]) * 1e-3
-    return float(x[0]) * 1e-3
+    """x (m, from mid-span) of the record's governing crack
+    (:func:`dem.diagnosis.simulator.governing_crack`: one outside the middle third first, else the
+    tallest), None without cracks."""
+    from ..simulator import governing_crack
+
+    i = governing_crack(rec)
+    return None if i is None else float(rec.cracks.x_mm[i]) * 1e-3

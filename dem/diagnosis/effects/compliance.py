@@ -47,25 +47,33 @@ class Compliance(Effect):
 
     def quick_fit(self, ctx):
         """ctx: dem.diagnosis.fit.Evaluator (aligned record + baseline measured curve)."""
-        al = ctx.aligned
-        base = ctx.baseline_curve
-        P, x = al.load_N, al.crosshead_m
-        ipk = int(np.argmax(P))
-        sel = np.zeros(len(P), bool)
-        sel[: ipk + 1] = True
-        sel &= (P >= 0.1 * P[ipk]) & (P <= 0.9 * P[ipk])
-        if sel.sum() < 5:
+        C = crosshead_compliance_lsq(ctx.aligned, ctx.baseline_curve)
+        if C is None:
             return None
-        # the model's crosshead at the record's loads, on the model's rising branch
-        jpk = int(np.argmax(base.load_N))
-        Pm, xm = base.load_N[: jpk + 1], base.crosshead_m[: jpk + 1]
-        order = np.argsort(Pm)
-        xmod = np.interp(P[sel], Pm[order], xm[order])
-        dx = x[sel] - xmod
-        A = np.column_stack([np.ones(sel.sum()), P[sel]])
-        (x0, C), *_ = np.linalg.lstsq(A, dx, rcond=None)
         lo, hi = self.params(ctx.base_input, ctx.record)[0].lo, 5e-7
         return {"compliance_m_per_N": float(np.clip(C, lo, hi))}
+
+
+def crosshead_compliance_lsq(al, curve: SimCurve) -> float | None:
+    """The compliance C (m/N) that the record's crosshead has beyond a measured model curve's, by
+    linear least squares on the rising branch between 10 % and 90 % of the record's peak:
+    x_record(P) − x_model(P) = x0 + C·P.  None with fewer than 5 samples in that band."""
+    P, x = al.load_N, al.crosshead_m
+    ipk = int(np.argmax(P))
+    sel = np.zeros(len(P), bool)
+    sel[: ipk + 1] = True
+    sel &= (P >= 0.1 * P[ipk]) & (P <= 0.9 * P[ipk])
+    if sel.sum() < 5:
+        return None
+    # the model's crosshead at the record's loads, on the model's rising branch
+    jpk = int(np.argmax(curve.load_N))
+    Pm, xm = curve.load_N[: jpk + 1], curve.crosshead_m[: jpk + 1]
+    order = np.argsort(Pm)
+    xmod = np.interp(P[sel], Pm[order], xm[order])
+    dx = x[sel] - xmod
+    A = np.column_stack([np.ones(sel.sum()), P[sel]])
+    (_, C), *_ = np.linalg.lstsq(A, dx, rcond=None)
+    return float(C)
 
 
 def _rate(curve: SimCurve) -> float:

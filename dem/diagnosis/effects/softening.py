@@ -9,7 +9,7 @@ eq. 5.1-9 that the calibration's prior on GF carries (dem.diagnosis.core.GF_PRIO
 GF_factor outside [e^-0.6, e^0.6] = [0.55, 1.82].  The kink stress ratio alone is the softening
 SHAPE, which differs between any two cohesive models (MC2010's bilinear, Hordijk's exponential,
 the DEM's CPM law) on a normal specimen too: a better post-peak fit by the shape alone is model
-error, not a wrong material."""
+error, not a wrong material — so only GF_factor is fitted and σ1/ft stays the baseline's."""
 from __future__ import annotations
 
 import math
@@ -33,6 +33,13 @@ class Softening(Effect):
                        f"< {2 * self.GF_LOG_SD:.1f}): a shape/ductility change that small is model error")
 
     def params(self, inp, rec):
-        r0 = float(inp.material.get("sigma1_ratio", 0.2))
-        return [Param("GF_factor", 0.2, 3.5, 1.0, "-", log=True, doc="factor on the fracture energy"),
-                Param("sigma1_ratio", 0.05, 0.5, min(max(r0, 0.05), 0.5), "-", doc="bilinear kink stress / ft")]
+        return [Param("GF_factor", 0.2, 3.5, 1.0, "-", log=True, doc="factor on the fracture energy")]
+
+    def fixed(self, inp, rec):
+        # the kink stays the baseline's (fib MC2010: 0.2): the softening shape differs between any
+        # two cohesive models on a normal specimen too (module docstring) — it is part of the
+        # model discrepancy, not a parameter of the effect
+        return {"sigma1_ratio": float(inp.material.get("sigma1_ratio", 0.2))}
+
+    def n_observed_params(self, inp, rec):
+        return 0

@@ -1,0 +1,122 @@
+"""Diagnosis benchmark on records made by another simulator: YADE 2023.02a four-point CPM beams
+with the effects built into YADE (benchmarks/yade_records/, its SPLIT.md fixes the dev/heldout
+split before any run).  Not circular: neither the records nor the references come from a
+simulator the diagnosis uses, and each record is diagnosed against its batch's two references
+(companions.yaml) exactly as ``python -m dem diagnose REC --reference R1 R2`` does.
+
+The truth files (``truth/<id>.json``, outside the record folders) are read only after every
+record of a split has been diagnosed, to score.  The heldout split is scored and printed first;
+``--split dev`` scores only the dev split (the one used while developing).
+
+    python benchmarks/bench_diagnosis_yade.py [--split heldout|dev|all] [--simulator hinge|dem]
+        [--budget N] [--json OUT]
+
+Printed: one line per record (split, batch, id, named effect, its posterior probability, the true
+effect once scored), then per split the number named right, the false alarms among the nulls
+(the references, each diagnosed against the other) and the confusion table (rows: true effect,
+columns: named).
+"""
+from __future__ import annotations
+
+import pathlib as _pathlib
+import sys as _sys
+
+_sys.path.insert(0, str(_pathlib.Path(__file__).resolve().parents[1]))
+
+import argparse
+import json
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import yaml
+
+from dem.diagnosis.core import diagnose
+from dem.diagnosis.registry import make_simulator
+
+ROOT = Path(__file__).resolve().parent / "yade_records" / "out"
+
+
+def batches(split: str) -> list[Path]:
+    return sorted(p for p in (ROOT / split).glob("*") if (p / "companions.yaml").is_file())
+
+
+def run_split(split: str, simulator, budget: int, cache_dir) -> list[dict]:
+    """Diagnose every record of ``split`` (no truth read here)."""
+    rows = []
+    for b in batches(split):
+        comp = yaml.safe_load((b / "companions.yaml").read_text())
+        for rid in sorted(comp):
+            t0 = time.perf_counter()
+            d = diagnose(b / rid, simulator, references=[b / r for r in comp[rid]], budget=budget,
+                         cache_dir=cache_dir)
+            rows.append({"split": split, "batch": b.name, "id": rid, "named": d.effect,
+                         "posterior": d.posterior.get(d.effect) if getattr(d, "posterior", None) else None,
+                         "runner_up": (d.runner_up or {}).get("name"), "reason": d.reason,
+                         "seconds": time.perf_counter() - t0})
+            print(f"{split:8s} {b.name} {rid:10s} named {d.effect:17s} "
+                  f"p={rows[-1]['posterior'] if rows[-1]['posterior'] is not None else float('nan'):.3f}  "
+                  f"({rows[-1]['seconds']:.1f} s)", flush=True)
+    return rows
+
+
+def score(rows: list[dict]) -> dict:
+    """Read the truth of each diagnosed record and count: right, false alarms, confusion."""
+    for r in rows:
+        t = json.loads((ROOT / r["split"] / r["batch"] / "truth" / f"{r['id']}.json").read_text())
+        r["truth"] = t["effect"]
+    conf = defaultdict(lambda: defaultdict(int))
+    for r in rows:
+        conf[r["truth"]][r["named"]] += 1
+    nulls = [r for r in rows if r["truth"] == "none"]
+    eff = [r for r in rows if r["truth"] != "none"]
+    return {"right": sum(r["named"] == r["truth"] for r in eff), "effects": len(eff),
+            "false_alarms": sum(r["named"] != "none" for r in nulls), "nulls": len(nulls),
+            "confusion": {k: dict(v) for k, v in conf.items()}}
+
+
+def table(conf: dict) -> str:
+    cols = sorted({c for v in conf.values() for c in v} | set(conf), key=lambda c: (c == "none", c == "unexplained", c))
+    rows_ = sorted(conf, key=lambda c: (c == "none", c))
+    w = 17
+    out = [" " * w + "".join(c[:10].rjust(11) for c in cols) + "    correct"]
+    for r in rows_:
+        n = sum(conf[r].values())
+        out.append(r[:w].ljust(w) + "".join(str(conf[r].get(c, 0)).rjust(11) for c in cols)
+                   + f"    {conf[r].get(r, 0)}/{n}")
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--split", default="all", choices=["all", "heldout", "dev"])
+    ap.add_argument("--simulator", default="hinge", choices=["hinge", "dem"])
+    ap.add_argument("--budget", type=int, default=40)
+    ap.add_argument("--cache-dir", default=None, help="reference-calibration stage files (reused)")
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    sim = make_simulator(a.simulator)
+    splits = ["heldout", "dev"] if a.split == "all" else [a.split]
+    results = {}
+    for s in splits:
+        if not batches(s):
+            print(f"{s}: no records under {ROOT / s}")
+            continue
+        rows = run_split(s, sim, a.budget, a.cache_dir)
+        results[s] = {"rows": rows, **score(rows)}
+    for s in splits:
+        if s not in results:
+            continue
+        r = results[s]
+        for x in r["rows"]:
+            print(f"{s:8s} {x['batch']} {x['id']:10s} true {x['truth']:17s} named {x['named']}")
+        print(f"\n{s} ({a.simulator}): {r['right']}/{r['effects']} effects named right, "
+              f"{r['false_alarms']}/{r['nulls']} false alarms")
+        print(table(r["confusion"]) + "\n")
+    if a.json:
+        Path(a.json).write_text(json.dumps(results, indent=1, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -472,7 +472,7 @@ def _laplace(plist, u, g, h: float = 0.02):
         if sign <= 0 or not np.isfinite(logdet):
             raise np.linalg.LinAlgError
         cov = np.linalg.inv(H)
-        sd = np.sqrt(np.diag(cov))
+        sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
         if not np.all(np.isfinite(sd)) or np.any(np.diag(cov) <= 0):
             raise np.linalg.LinAlgError
     except (np.linalg.LinAlgError, ValueError):

@@ -36,9 +36,12 @@ def governing_crack(rec) -> int | None:
         return None
     x = np.abs(np.asarray(cr.x_mm, float))
     h = np.asarray(cr.height_mm, float) if cr.height_mm is not None else None
-    out = x > 0.5 * rec.setup.load_span_mm
+    setup, spec = getattr(rec, "setup", None), getattr(rec, "specimen", None)
+    if setup is None or spec is None:  # no geometry to place the middle third: the tallest
+        return int(np.argmax(h)) if h is not None else 0
+    out = x > 0.5 * setup.load_span_mm
     if h is not None:
-        out &= h >= OUTSIDE_CRACK_MIN_HEIGHT * rec.specimen.depth_mm
+        out &= h >= OUTSIDE_CRACK_MIN_HEIGHT * spec.depth_mm
         if out.any():
             return int(np.flatnonzero(out)[np.argmax(h[out])])
         return int(np.argmax(h))

@@ -1,9 +1,10 @@
 """``diagnose()``: baseline → locate → explain → answer."""
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import json
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -14,7 +15,8 @@ from scipy.optimize import minimize
 from dem.lab.records import Record, load_record
 
 from . import effects
-from .fit import DELTA_BIC_MIN, CandidateFit, Evaluator, decide, refit, runner_up, score_all
+from .fit import (DEFAULT_DISCREPANCY, TWO_LN_B_MIN, CandidateFit, Discrepancy, Evaluator, decide,
+                  discrepancy_from_references, refit, runner_up, score_all)
 from .locate import FLAG, TAU_STIFFNESS, Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
 
@@ -39,6 +41,16 @@ class Calibration:
     allowance: Allowance = field(default_factory=Allowance)
     #: flexural-to-stated modulus ratio measured on the references' net deflection (1: not measured)
     E_factor: float = 1.0
+    #: the likelihood's model discrepancy learned from the references (fit.discrepancy_from_references)
+    discrepancy_sd_rel: tuple = DEFAULT_DISCREPANCY.sd_rel
+    discrepancy_rho: tuple = DEFAULT_DISCREPANCY.rho
+    discrepancy_source: str = DEFAULT_DISCREPANCY.source
+    #: the references' stated loading rates, mm/s (shared conditions: in the calibration)
+    rates_mm_per_s: list[float] = field(default_factory=list)
+
+    @property
+    def discrepancy(self) -> Discrepancy:
+        return Discrepancy(tuple(self.discrepancy_sd_rel), tuple(self.discrepancy_rho), self.discrepancy_source)
 
     def to_dict(self) -> dict:
         return {"ft_MPa": self.ft_Pa / 1e6, "GF_N_per_m": self.GF_N_per_m,
@@ -46,32 +58,106 @@ class Calibration:
                 "simulator_calls": self.simulator_calls, "references": self.references,
                 "per_reference_compliance_mm_per_kN": [c * 1e6 for c in self.per_reference_compliance],
                 "rmse_N": self.rmse_N, "model_error_allowance": self.allowance.to_dict(),
-                "E_factor": self.E_factor}
+                "E_factor": self.E_factor, "discrepancy": self.discrepancy.to_dict(),
+                "rates_mm_per_s": self.rates_mm_per_s}
 
 
 _CAL_CACHE: dict = {}
+#: stage name of the persisted reference calibration (:func:`calibrate_references`, ``cache_dir``)
+CAL_STAGE = "reference_calibration"
+
+
+def _digest_value(h, v) -> None:
+    if isinstance(v, np.ndarray):
+        h.update(str(v.dtype).encode() + str(v.shape).encode())
+        h.update(np.ascontiguousarray(v).tobytes())
+    elif dataclasses.is_dataclass(v) and not isinstance(v, type):
+        for f in dataclasses.fields(v):
+            h.update(f.name.encode())
+            _digest_value(h, getattr(v, f.name))
+    elif isinstance(v, dict):
+        for k in sorted(v, key=str):
+            h.update(str(k).encode())
+            _digest_value(h, v[k])
+    elif isinstance(v, (list, tuple)):
+        h.update(b"[%d" % len(v))
+        for x in v:
+            _digest_value(h, x)
+    else:
+        h.update(repr(v).encode())
+
+
+def record_digest(rec: Record) -> str:
+    """SHA-256 of a record's content (specimen, setup, material, every curve and crack column,
+    extra fields), not of its path, file times or warnings: two copies of one record have the
+    same digest, and any changed value changes it."""
+    h = hashlib.sha256()
+    for f in dataclasses.fields(rec):
+        if f.name in ("path", "warnings", "notes"):
+            continue
+        h.update(f.name.encode())
+        _digest_value(h, getattr(rec, f.name))
+    return h.hexdigest()
+
+
+def simulator_identity(simulator) -> dict:
+    """What a reference calibration depends on besides the records: the simulator's name and
+    settings (the DEM's sphere radius, crosshead, stiffness correction and the SHA-256 of its
+    calibration file's parameters)."""
+    ident = {"name": getattr(simulator, "name", type(simulator).__name__)}
+    for k in ("radius_mm", "crosshead", "stiffness_correction", "max_steps", "flexure"):
+        if hasattr(simulator, k):
+            ident[k] = getattr(simulator, k)
+    cal = getattr(simulator, "cal", None)
+    if isinstance(cal, dict) and "params" in cal:
+        ident["cpm_params"] = hashlib.sha256(repr(cal["params"]).encode()).hexdigest()
+    return ident
+
+
+def calibration_key(refs: Sequence[Record], simulator, budget: int) -> str:
+    """Content key of a reference calibration: SHA-256 over the references' digests
+    (:func:`record_digest`, in order), :func:`simulator_identity` and the budget."""
+    h = hashlib.sha256()
+    for r in refs:
+        h.update(record_digest(r).encode())
+    h.update(json.dumps(simulator_identity(simulator), sort_keys=True, default=str).encode())
+    h.update(str(int(budget)).encode())
+    return h.hexdigest()
+
+
+def _write_calibration(path: Path, key: str, cal: "Calibration") -> None:
+    import stageio
+
+    d = dataclasses.asdict(cal)
+    with stageio.write_stage(path, CAL_STAGE, params={"key": key}) as f:
+        f.attrs["calibration"] = json.dumps(_clean(d))
+
+
+def _read_calibration(path: Path, key: str) -> "Calibration | None":
+    import stageio
+
+    try:
+        with stageio.read_stage(path, CAL_STAGE) as f:
+            if json.loads(f.attrs["params"]).get("key") != key:
+                return None
+            d = json.loads(f.attrs["calibration"])
+    except (OSError, KeyError, ValueError, stageio.StageFileError):
+        return None
+    d["allowance"] = Allowance(**d["allowance"])
+    return Calibration(**d)
+
+
 #: log-standard deviation of the prior on GF around fib MC2010 eq. 5.1-9
 GF_PRIOR_LOG_SD = 0.3
 
 
 def _fit_compliance(al, cur) -> float:
+    """A reference's crosshead compliance beyond the model's (:func:`effects.compliance.crosshead_compliance_lsq`),
+    at least 0."""
+    from .effects.compliance import crosshead_compliance_lsq
 
-    class _Ctx:  # what Compliance.quick_fit reads
-        pass
-    ctx = _Ctx()
-    ctx.aligned, ctx.baseline_curve, ctx.base_input, ctx.record = al, cur, None, None
-    P, x = al.load_N, al.crosshead_m
-    ipk = int(np.argmax(P))
-    sel = np.zeros(len(P), bool)
-    sel[: ipk + 1] = True
-    sel &= (P >= 0.1 * P[ipk]) & (P <= 0.9 * P[ipk])
-    jpk = int(np.argmax(cur.load_N))
-    Pm, xm = cur.load_N[: jpk + 1], cur.crosshead_m[: jpk + 1]
-    o = np.argsort(Pm)
-    dx = x[sel] - np.interp(P[sel], Pm[o], xm[o])
-    A = np.column_stack([np.ones(sel.sum()), P[sel]])
-    (_, C), *_ = np.linalg.lstsq(A, dx, rcond=None)
-    return float(max(C, 0.0))
+    C = crosshead_compliance_lsq(al, cur)
+    return float(max(C, 0.0)) if C is not None else 0.0
 
 
 #: bounds of the flexural-to-stated modulus ratio taken from references (outside them the stated
@@ -113,7 +199,8 @@ def _E_factor(refs, als, inps, simulator) -> tuple[float, int]:
     return float(f), calls
 
 
-def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: int = 60) -> Calibration:
+def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: int = 60,
+                         cache_dir=None) -> Calibration:
     """Fit the baseline's free material parameters (ft, GF of the surrogate; whatever the
     simulator's ``material`` keys are otherwise) and the lab's normal compliance on companion
     specimens taken as normal: minimise Σ n_eff,i·ln(RSS_i/n_i) + (ln(GF/GF_MC2010)/0.3)² over ft
@@ -123,13 +210,23 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     reference by the linear least squares of compliance.quick_fit at every step; the normal
     compliance = their mean.  Before that, when every reference has a net-deflection channel, the
     stated E is scaled by the references' flexural-to-stated modulus ratio (:func:`_E_factor`),
-    and the baseline of a record uses the record's stated E times that ratio."""
-    key = (tuple(str(r.path) for r in refs), tuple(os.path.getmtime(Path(r.path) / "curve.csv") if r.path else 0
-                                                  for r in refs), getattr(simulator, "name", "?"))
+    and the baseline of a record uses the record's stated E times that ratio.
+
+    Cached by content (:func:`calibration_key`: the references' values, the simulator's settings,
+    the budget) in this process and, with ``cache_dir``, in a ``reference_calibration`` stage file
+    ``cache_dir/refcal_<key>.h5`` that every later diagnosis against the same references reuses
+    (a changed value in a reference changes the key; a renamed or touched file does not)."""
+    key = calibration_key(refs, simulator, budget)
     if key in _CAL_CACHE:
         return _CAL_CACHE[key]
+    cache_file = Path(cache_dir) / f"refcal_{key[:32]}.h5" if cache_dir is not None else None
+    if cache_file is not None and cache_file.is_file():
+        cal = _read_calibration(cache_file, key)
+        if cal is not None:
+            _CAL_CACHE[key] = cal
+            return cal
     als = [align(r) for r in refs]
-    inps = [SimInput.from_record(r, strength_required=False) for r in refs]
+    inps = [with_self_weight(SimInput.from_record(r, strength_required=False), r) for r in refs]
     Ef, fcalls = _E_factor(refs, als, inps, simulator)
     if Ef != 1.0:
         inps = [i.with_material(E_Pa=i.material["E_Pa"] * Ef) for i in inps]
@@ -166,8 +263,43 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     Cs, rms, cmps = state[tuple(np.round(res.x, 10))]
     cal = Calibration(ft0 * math.exp(res.x[0]), GF0 * math.exp(res.x[1]), float(np.mean(Cs)), len(refs), calls[0],
                       [str(r.path) for r in refs], Cs, rms, Allowance.from_references(cmps, als), Ef)
+    disc = discrepancy_from_references(cmps, [al.peak_N for al in als])
+    cal.discrepancy_sd_rel, cal.discrepancy_rho, cal.discrepancy_source = disc.sd_rel, disc.rho, disc.source
+    cal.rates_mm_per_s = [float(r.setup.rate_mm_per_s) for r in refs]
     _CAL_CACHE[key] = cal
+    if cache_file is not None:
+        _write_calibration(cache_file, key, cal)
     return cal
+
+
+#: density of the self weight when the record states none: normal-weight plain concrete,
+#: 24 kN/m³ (EN 1991-1-1:2002, Table A.1) / g
+DEFAULT_DENSITY_KG_M3 = 24e3 / 9.80665
+#: the record's stated loading rate and its references' count as one condition when within this
+#: factor of each other: the rate effect is then in the calibration, not a candidate
+RATE_SHARED_FACTOR = 3.0
+
+
+def with_self_weight(inp: SimInput, rec: Record) -> SimInput:
+    """``inp`` with the beam's own weight on: the record's density (stated, or its mass over its
+    volume), else DEFAULT_DENSITY_KG_M3.  Self weight is always in the baseline: it is there on
+    every beam, references included."""
+    from .effects.self_weight import _record_density
+
+    rho = _record_density(rec)
+    return inp.with_effect("self_weight", {"density_kg_m3": float(rho if rho is not None else DEFAULT_DENSITY_KG_M3)})
+
+
+def shared_with_references(rec: Record, cal: "Calibration | None") -> list[str]:
+    """Candidate effects the record shares with its references, hence already in the calibrated
+    baseline: ``self_weight`` always (it is in every baseline), ``rate_effect`` when every
+    reference's stated rate is within RATE_SHARED_FACTOR of the record's."""
+    out = ["self_weight"]
+    if cal is not None and cal.rates_mm_per_s:
+        r = float(rec.setup.rate_mm_per_s)
+        if r > 0 and all(q > 0 and max(r / q, q / r) <= RATE_SHARED_FACTOR for q in cal.rates_mm_per_s):
+            out.append("rate_effect")
+    return out
 
 
 def _same_geometry(rec: Record, refs: Sequence[Record], rel: float = 0.10) -> bool:
@@ -197,7 +329,8 @@ def baseline_input(rec: Record, cal: Calibration | None, compliance_m_per_N: flo
         C0 = float(compliance_m_per_N)
         notes.append(f"normal compliance {C0 * 1e6:.4g} mm/kN given by the user")
     mat["machine_compliance_m_per_N"] = C0
-    inp = SimInput.from_record(rec, material=mat)
+    inp = with_self_weight(SimInput.from_record(rec, material=mat), rec)
+    notes.append(f"self weight in the baseline: density {inp.effects['self_weight']['density_kg_m3']:.0f} kg/m³")
     return inp, C0, notes
 
 
@@ -219,6 +352,8 @@ class Diagnosis:
     notes: list[str] = field(default_factory=list)
     runner_up: dict | None = None
     ambiguous: bool = False
+    #: posterior probability of each answer (``none`` and every candidate tried)
+    posterior: dict = field(default_factory=dict)
     # for the figure (not serialised)
     _aligned: Any = field(default=None, repr=False)
     _base_curve: Any = field(default=None, repr=False)
@@ -228,7 +363,7 @@ class Diagnosis:
     def to_dict(self) -> dict:
         keys = ("record", "effect", "parameters", "mismatch", "fit_before", "fit_after", "candidates", "reason",
                 "baseline", "simulator", "simulator_calls", "n_eff", "mismatch_after", "notes", "runner_up",
-                "ambiguous")
+                "ambiguous", "posterior")
         return _clean({k: getattr(self, k) for k in keys})
 
     def to_json(self, **kw) -> str:
@@ -281,7 +416,8 @@ def _params_out(c: CandidateFit | None, inp: SimInput | None = None) -> dict:
 
 
 def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
-             candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None) -> Diagnosis:
+             candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None,
+             cache_dir=None) -> Diagnosis:
     """Diagnose one record (see :func:`_diagnose_once` for the arguments).
 
     Without references and without a stated machine compliance the baseline's machine is rigid,
@@ -292,11 +428,11 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     compliance fitted on this record is taken as the lab's and the record is diagnosed again on
     top of it: an effect found then is the answer (the compliance is reported in the notes);
     else the first answer stands."""
-    d1 = _diagnose_once(record_dir, simulator, references, budget, candidates, compliance_m_per_N)
+    d1 = _diagnose_once(record_dir, simulator, references, budget, candidates, compliance_m_per_N, cache_dir)
     if references or compliance_m_per_N is not None:
         return d1
     comp = next((c for c in d1.candidates if c["name"] == "compliance"), None)
-    if comp is None or comp["delta_bic"] is None or comp["delta_bic"] <= DELTA_BIC_MIN:
+    if comp is None or comp["delta_bic"] is None or comp["delta_bic"] < TWO_LN_B_MIN:
         return d1
     if d1.effect == "compliance":
         # what compliance leaves: a marginal peak flag alone is no reason to look further — with
@@ -326,7 +462,8 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
 
 
 def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
-                   candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None) -> Diagnosis:
+                   candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None,
+                   cache_dir=None) -> Diagnosis:
     """Diagnose one record.
 
     record_dir : a record folder (or a loaded :class:`Record`).
@@ -336,11 +473,12 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     budget : simulator calls per candidate refit (the Laplace step adds 2k²+1).
     candidates : effect names to try (default: all the simulator supports).
     compliance_m_per_N : the lab's normal compliance when known (overrides the references').
+    cache_dir : folder of the references' calibration stage files (:func:`calibrate_references`).
     Raises dem.lab.records.RecordError for a malformed record.
     """
     rec = record_dir if isinstance(record_dir, Record) else load_record(record_dir)
     refs = [r if isinstance(r, Record) else load_record(r) for r in references]
-    cal = calibrate_references(refs, simulator) if refs else None
+    cal = calibrate_references(refs, simulator, cache_dir=cache_dir) if refs else None
     inp, C0, notes = baseline_input(rec, cal, compliance_m_per_N)
     al = align(rec)
     al.allowance = cal.allowance if cal is not None else Allowance()
@@ -350,6 +488,9 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
         al.allowance = al.allowance.at_least(Allowance(), "the record's depth/span differ from the references' "
                                                           "by > 10 %: the defaults are the floor")
     al.normal_compliance_m_per_N = C0
+    al.discrepancy = cal.discrepancy if cal is not None else DEFAULT_DISCREPANCY
+    if cal is not None and not _same_geometry(rec, refs):
+        al.discrepancy = al.discrepancy.at_least(DEFAULT_DISCREPANCY, "the record's geometry differs: at least the default")
     if cal is not None and len(cal.per_reference_compliance) > 1 and cal.compliance_m_per_N > 0:
         al.compliance_rel_sd = float(np.std(cal.per_reference_compliance, ddof=1) / cal.compliance_m_per_N)
     notes += al.notes
@@ -364,37 +505,37 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     before = locate(al, base_cmp)
     baseline = CandidateFit("baseline", "-", {}, {}, 0, ev.calls, float(np.dot(base_cmp.residual, base_cmp.residual)),
                             len(base_cmp.residual), base_cmp.crack_chi2, base_cmp, ev.baseline_curve)
-    names = list(candidates) if candidates is not None else effects.names()
+    shared = shared_with_references(rec, cal)
+    names = list(candidates) if candidates is not None else [n for n in effects.names() if n not in shared]
+    if candidates is None:
+        notes.append("in the baseline, not diagnosed (shared with the references or always present): "
+                     + ", ".join(shared))
+    notes.append(f"model discrepancy of the likelihood: {al.discrepancy.source}")
     fits: list[CandidateFit] = []
     skipped = []
-    any_flag = any(m.flagged for m in before)
+    from .effects.specimen import SpecimenVariation, WithSpecimen
+
     for name in names:
         eff = effects.get(name)
-        predicted = eff.predicted(inp, rec)
-        if not (any_flag or predicted):
-            continue  # nothing flagged: only what the record itself predicts is tested
         if not simulator.supports(name):
             skipped.append(name)
             continue
-        f = refit(eff, ev, budget=budget)
-        f.predicted = bool(predicted)
+        f = refit(WithSpecimen(eff), ev, budget=budget + 3 ** (len(eff.params(inp, rec)) + 1))
+        f.predicted = bool(eff.predicted(inp, rec))
         fits.append(f)
-    n_eff = score_all(baseline, fits, al) if fits else float("nan")
+    null = refit(SpecimenVariation(), ev, budget=budget)
+    n_eff = score_all(baseline, fits, al, null=null)
     effect, chosen, reason = decide(before, baseline, fits, al)
-    if chosen is not None:
-        left = [m for m in chosen.mismatch_after if m.flagged]
-        if left and "left:" not in reason:
-            reason += "; still flagged after it: " + ", ".join(f"{m.regime} {m.severity:.1f}" for m in left)
-        if chosen.at_bound:
-            reason += (f"; {', '.join(chosen.at_bound)} at the bound of its range: the record asks for more than "
-                       f"this effect can be within its bounds, so it may be only part of the answer")
+    posterior = {"none": baseline.posterior, **{c.name: c.posterior for c in fits}}
+    if chosen is not None and chosen.at_bound:
+        reason += (f"; {', '.join(chosen.at_bound)} of {chosen.name} at the bound of its range: the record asks for "
+                   f"more than this effect can be within its bounds")
     ru = runner_up(chosen, fits)
-    if ru is not None and ru["bic_gap"] < 0:
-        reason += (f"; {ru['name']} scores better by a BIC gap of {-ru['bic_gap']:.1f} with fitted parameters "
-                   f"(evidence ratio {1 / max(ru['evidence_ratio'], 1e-300):.3g} for it), but see above why it is not the answer")
-    elif ru is not None and ru["ambiguous"]:
+    if ru is not None and ru["ambiguous"]:
         reason += (f"; NOT told apart from {', '.join(ru['not_told_apart'])} on these data (runner-up "
-                   f"{ru['name']}: BIC gap {ru['bic_gap']:.1f}, evidence ratio {ru['evidence_ratio']:.1f})")
+                   f"{ru['name']}: 2·ln B = {ru['bic_gap']:.1f}, Bayes factor {ru['evidence_ratio']:.1f})")
+    if effect == "unexplained":
+        chosen = None  # the best partial candidate is named in the reason, not the answer
     if skipped:
         notes.append(f"not supported by simulator {simulator.name}: {', '.join(skipped)}")
     nflag = sum(m.flagged for m in before)
@@ -415,10 +556,11 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
         baseline={"E_GPa": inp.material["E_Pa"] / 1e9, "ft_MPa": inp.material["ft_Pa"] / 1e6,
                   "GF_N_per_m": inp.material["GF_N_per_m"], "compliance_mm_per_kN": C0 * 1e6,
                   "calibration": cal_d, "regimes": [m.to_dict() for m in before],
-                  "model_error_allowance": al.allowance.to_dict()},
+                  "model_error_allowance": al.allowance.to_dict(), "discrepancy": al.discrepancy.to_dict(),
+                  "effects": dict(inp.effects)},
         simulator=getattr(simulator, "name", type(simulator).__name__), simulator_calls=ev.calls,
         n_eff=n_eff, mismatch_after=[m.to_dict() for m in (chosen.mismatch_after if chosen else before)],
-        notes=notes, runner_up=ru, ambiguous=bool(ru is not None and ru["ambiguous"]),
+        notes=notes, runner_up=ru, ambiguous=bool(ru is not None and ru["ambiguous"]), posterior=posterior,
     )
     d._aligned, d._base_curve, d._best_curve, d._before = al, ev.baseline_curve, (chosen.curve if chosen else None), before
     return d

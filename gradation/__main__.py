@@ -4,6 +4,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
+
+import stageio
 
 from . import stage
 from .report import format_text
@@ -54,20 +57,17 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    import stageio
 
     try:
         if args.cmd == "analyze":
-            params = {k: v for k, v in dict(original_mass_g=args.original_mass_g,
-                                            fm_missing=args.fm_missing, c33=args.c33,
-                                            kind=args.kind, basis=args.basis,
-                                            crushed=args.crushed).items() if v is not None}
-            params["accept_mass_loss"] = args.accept_mass_loss
-            res = stage.run_stage(args.csv, args.out, plot_png=args.plot, **params)
+            stageio.check_outputs({"--out": args.out, "--plot": args.plot},
+                                  {"FILE.csv": args.csv, "its metadata": Path(args.csv).with_suffix(".yaml")})
         else:
-            res = stage.run_combined_stage(args.h5, args.mass_kg_m3, args.out,
-                                           plot_png=args.plot, name=args.name)
-    except (GradationInputError, stageio.StageFileError, OSError) as exc:
+            stageio.check_outputs({"--out": args.out, "--plot": args.plot},
+                                  {f"input {i + 1}": p for i, p in enumerate(args.h5)})
+        with stageio.outputs_together():
+            res = _run(args)
+    except (GradationInputError, stageio.StageFileError, ValueError, OSError) as exc:
         msg = " ".join(str(exc).split())
         print(f"error: {msg}", file=sys.stderr)
         return 2
@@ -76,6 +76,18 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(format_text(res))
     return 0
+
+
+def _run(args):
+    """The command's work; every output is written through stageio (renamed together at the end)."""
+    if args.cmd == "analyze":
+        params = {k: v for k, v in dict(original_mass_g=args.original_mass_g,
+                                        fm_missing=args.fm_missing, c33=args.c33,
+                                        kind=args.kind, basis=args.basis,
+                                        crushed=args.crushed).items() if v is not None}
+        params["accept_mass_loss"] = args.accept_mass_loss
+        return stage.run_stage(args.csv, args.out, plot_png=args.plot, **params)
+    return stage.run_combined_stage(args.h5, args.mass_kg_m3, args.out, plot_png=args.plot, name=args.name)
 
 
 if __name__ == "__main__":

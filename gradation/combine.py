@@ -72,6 +72,11 @@ def passing_on(res: GradationResult, sieves_desc: np.ndarray) -> tuple[np.ndarra
     return out, warns
 
 
+#: most aggregate per m³ of concrete, kg: a solid m³ of the densest aggregates (barite, magnetite:
+#: specific gravity below 5.2) is 5,200 kg; 10,000 is refused as implausible
+MAX_KG_M3 = 10_000.0
+
+
 def combine(results: Sequence[GradationResult], masses: Sequence[float],
             name: str = "combined", nms_retained_percent: float = NMS_RETAINED_PERCENT
             ) -> CombinedGradation:
@@ -91,6 +96,9 @@ def combine(results: Sequence[GradationResult], masses: Sequence[float],
     for r, m in zip(results, masses):
         if not math.isfinite(m) or m < 0:
             raise GradationInputError(f"combine: mass of '{r.name}' must be a finite number >= 0, got {m}")
+        if m > MAX_KG_M3:
+            raise GradationInputError(f"combine: mass of '{r.name}' {m:g} kg/m³ is not plausible (at most "
+                                      f"{MAX_KG_M3:g} kg per m³ of concrete)")
     if masses.sum() <= 0:
         raise GradationInputError("combine: the masses sum to zero")
     w = masses / masses.sum()

@@ -106,24 +106,35 @@ def _meta_path(csv_path: Path) -> Path:
 
 def read_meta(csv_path: str | os.PathLike) -> tuple[dict, Path | None]:
     """Companion metadata of ``FILE.csv`` (``FILE.yaml``), ``({}, None)`` when absent."""
-    import yaml
+    import stageio
 
     p = _meta_path(Path(csv_path))
-    if not p.exists():
+    if not p.exists() and not p.is_symlink():
         return {}, None
     try:
-        meta = yaml.safe_load(p.read_text(encoding="utf-8")) or {}
-    except yaml.YAMLError as exc:
-        raise GradationInputError(f"{p}: not valid YAML ({exc})".replace("\n", " ")) from None
+        meta = stageio.load_yaml(p, where=p) or {}
+    except stageio.YamlError as exc:
+        raise GradationInputError(str(exc)) from None
     if not isinstance(meta, dict):
         raise GradationInputError(f"{p}: metadata must be a mapping of keys to values")
     if "original_mass_g" in meta and meta["original_mass_g"] is not None:
         v = meta["original_mass_g"]
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
             raise GradationInputError(f"{p}: key 'original_mass_g': must be a positive number, got {v!r}")
+        if v > MAX_RETAINED_G:
+            raise GradationInputError(f"{p}: key 'original_mass_g': {v!r} g is not a plausible sample mass "
+                                      f"(at most {MAX_RETAINED_G:g} g)")
     if "kind" in meta and meta["kind"] not in ("fine", "coarse"):
         raise GradationInputError(f"{p}: key 'kind': must be 'fine' or 'coarse', got {meta['kind']!r}")
     return meta, p
+
+
+#: largest sieve table read, bytes (a table has a few dozen rows)
+MAX_TABLE_BYTES = 1 << 20
+#: most mass on one sieve, g: 100 x the largest minimum test sample of ASTM C136 §7.4
+#: (standards.COARSE_MIN_SAMPLE_KG, 300 kg for a 125 mm aggregate); more is refused as implausible,
+#: which also keeps every sum over a table finite
+MAX_RETAINED_G = 100.0 * 1000.0 * max(kg for _, kg in std.COARSE_MIN_SAMPLE_KG)
 
 
 def _parse_number(text: str, where: str, col: str) -> float:
@@ -144,13 +155,15 @@ def read_table(csv_path: str | os.PathLike) -> SieveTable:
     ``pan``; sieve sizes numbers that are ASTM E11 designations, strictly decreasing (ASTM C136
     §8.2 nests sieves in decreasing order), no duplicates; masses numeric, finite, >= 0.
     """
+    import stageio
+
     path = Path(csv_path)
-    if not path.exists():
+    if not path.exists() and not path.is_symlink():
         raise GradationInputError(f"{path}: no such file")
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise GradationInputError(f"{path}: not a UTF-8 text CSV file (byte {exc.start})") from None
+        text = stageio.read_text(path, max_bytes=MAX_TABLE_BYTES, what="CSV file")
+    except stageio.YamlError as exc:
+        raise GradationInputError(str(exc)) from None
     lines = text.splitlines()
     # skip blank lines and '#' comment lines, remember 1-based file line numbers
     content = [(i + 1, ln) for i, ln in enumerate(lines) if ln.strip() and not ln.lstrip().startswith("#")]
@@ -187,6 +200,9 @@ def read_table(csv_path: str | os.PathLike) -> SieveTable:
         m = _parse_number(m_txt, where, "retained_g")
         if m < 0:
             raise GradationInputError(f"{where}, column 'retained_g': negative mass {m_txt}")
+        if m > MAX_RETAINED_G:
+            raise GradationInputError(f"{where}, column 'retained_g': {m_txt} g is not a plausible mass "
+                                      f"(at most {MAX_RETAINED_G:g} g on one sieve, 100 x ASTM C136 §7.4's largest sample)")
         if s_txt.lower() == "pan":
             pan_g = m
             continue

@@ -78,9 +78,34 @@ def read_stage(path: str | os.PathLike) -> GradationResult:
     kind "combined"); raises stageio.StageFileError for a wrong or incompatible file."""
     with stageio.read_stage(path, stage=STAGE) as f:
         try:
-            return _read_open(f)
+            res = _read_open(f)
         except KeyError as exc:
             raise stageio.StageFileError(f"{path}: gradation stage file lacks {exc}") from None
+        except (TypeError, ValueError, AttributeError, OSError) as exc:
+            raise stageio.StageFileError(f"{path}: gradation stage file with a wrongly typed or corrupted "
+                                         f"entry ({' '.join(str(exc).split())})") from None
+    _check_values(res, path)
+    return res
+
+
+def _check_values(res: GradationResult, path) -> None:
+    """Refuse a gradation stage file whose curve is not one a sieve analysis gives."""
+    s = np.asarray(res.sieve_mm, float)
+    p = np.asarray(res.percent_passing, float)
+    for name in _DATASETS:
+        a = np.asarray(getattr(res, name), float)
+        if a.ndim != 1 or a.shape != s.shape or s.size == 0:
+            raise stageio.StageFileError(f"{path}: dataset '{name}' must be one value per sieve "
+                                         f"({s.size} sieves), got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise stageio.StageFileError(f"{path}: dataset '{name}' holds a NaN or infinite value")
+    if np.any(s <= 0) or np.any(np.diff(s) >= 0):
+        raise stageio.StageFileError(f"{path}: dataset 'sieve_mm' must be positive sizes in decreasing order")
+    if np.any(p < -1e-9) or np.any(p > 100 + 1e-9) or np.any(np.diff(p) > 1e-9):
+        raise stageio.StageFileError(f"{path}: dataset 'percent_passing' must be 0-100 %, not increasing "
+                                     f"towards the finer sieves")
+    if not math.isfinite(res.pan_g) or not math.isfinite(res.basis_mass_g) or res.basis_mass_g <= 0:
+        raise stageio.StageFileError(f"{path}: attributes 'pan_g'/'basis_mass_g' must be finite, the basis positive")
 
 
 def _read_open(f) -> GradationResult:

@@ -92,15 +92,16 @@ class Targets:
 def targets_from_yaml(path) -> Targets:
     """Targets from a material file like ``data/seed/material.yaml`` (E_GPa, poisson, fc_MPa,
     ft_split_MPa)."""
-    import yaml
+    from pathlib import Path
 
+    import stageio
+
+    if not Path(path).exists() and not Path(path).is_symlink():
+        raise CalibrationError(f"{path}: no such targets file")
     try:
-        with open(path) as fh:
-            d = yaml.safe_load(fh)
-    except FileNotFoundError:
-        raise CalibrationError(f"{path}: no such targets file") from None
-    except yaml.YAMLError as exc:
-        raise CalibrationError(f"{path}: not valid YAML ({exc})") from None
+        d = stageio.load_yaml(Path(path))
+    except stageio.YamlError as exc:
+        raise CalibrationError(str(exc)) from None
     if not isinstance(d, dict):
         raise CalibrationError(f"{path}: expected a mapping with E_GPa, poisson, fc_MPa, ft_split_MPa")
     need = {"E_GPa": 1e9, "poisson": 1.0, "fc_MPa": 1e6, "ft_split_MPa": 1e6}

@@ -207,6 +207,16 @@ def handler(args) -> int:
                                                   if args.reference else ""))
         if args.budget < 1:
             raise UsageError(f"--budget: must be >= 1, got {args.budget}")
+        import stageio
+
+        rec = args.record
+        ins = {f"RECORD_DIR's {f}": os.path.join(rec, f) for f in ("record.yaml", "curve.csv", "cracks.csv")}
+        for k, r in enumerate(args.reference):
+            ins.update({f"--reference {r}'s {f}": os.path.join(r, f) for f in ("record.yaml", "curve.csv", "cracks.csv")})
+        try:
+            stageio.check_outputs({"--plot": args.plot, "--out": args.out, "--h5": args.h5}, ins)
+        except stageio.OutputPathError as e:
+            raise UsageError(str(e)) from None
         C = None
         if args.machine_compliance_mm_per_kN is not None:
             if not (math.isfinite(args.machine_compliance_mm_per_kN) and args.machine_compliance_mm_per_kN >= 0):
@@ -248,14 +258,21 @@ def handler(args) -> int:
         if n.startswith("record warning: "):
             print(f"warning: {n[len('record warning: '):]}", file=sys.stderr)
     from dem.diagnosis.report import plot_diagnosis, write_json
-    if args.plot:
-        plot_diagnosis(d, args.plot)
-    if args.h5:
-        from dem.diagnosis.report import write_h5
-        write_h5(d, args.h5, params={"simulator": args.simulator, "budget": args.budget, "effects": cands,
-                                     "machine_compliance_mm_per_kN": args.machine_compliance_mm_per_kN})
-    if args.out:
-        write_json(d, args.out)
+    import stageio
+
+    try:
+        with stageio.outputs_together():  # every output written, or none
+            if args.plot:
+                plot_diagnosis(d, args.plot)
+            if args.h5:
+                from dem.diagnosis.report import write_h5
+                write_h5(d, args.h5, params={"simulator": args.simulator, "budget": args.budget, "effects": cands,
+                                             "machine_compliance_mm_per_kN": args.machine_compliance_mm_per_kN})
+            if args.out:
+                write_json(d, args.out)
+    except OSError as e:
+        print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
+        return 2
     if args.json:
         print(json.dumps(d.to_dict(), indent=2))
     else:

@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
+from pathlib import Path
 
 
 def register(sub) -> None:
@@ -25,20 +27,25 @@ def register(sub) -> None:
 
 
 def _read_config(path):
-    import yaml
+    import stageio
 
     try:
-        with open(path) as fh:
-            d = yaml.safe_load(fh) or {}
-    except OSError as exc:
-        raise ValueError(f"--config {path}: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise ValueError(f"--config {path}: not valid YAML ({exc})") from None
+        d = stageio.load_yaml(Path(path), where=f"--config {path}") or {}
+    except stageio.YamlError as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith("--config") else f"--config {msg}") from None
     if not isinstance(d, dict):
         raise ValueError(f"--config {path}: expected a mapping with 'flexure' and/or 'material'")
     bad = sorted(set(d) - {"flexure", "material"})
     if bad:
-        raise ValueError(f"--config {path}: unknown top-level key(s) {', '.join(bad)} (allowed: flexure, material)")
+        raise ValueError(f"--config {path}: unknown top-level key(s) {', '.join(map(str, bad))} (allowed: flexure, material)")
+    for sec in ("flexure", "material"):
+        v = d.get(sec)
+        if v is not None and not isinstance(v, dict):
+            raise ValueError(f"--config {path}: '{sec}' must be a mapping of field names to values")
+        for k, x in (v or {}).items():
+            if isinstance(x, float) and not math.isfinite(x):
+                raise ValueError(f"--config {path}: {sec}.{k}: {x} is not a finite number")
     return d.get("flexure") or {}, d.get("material") or {}
 
 
@@ -47,13 +54,18 @@ def _run(args) -> int:
     from dem.experiments import flexure
 
     try:
+        load_png = f"{args.plots}_load.png" if args.plots else None
+        crack_png = f"{args.plots}_cracks.png" if args.plots else None
+        stageio.check_outputs({"--out": args.out, "--plots": load_png, "--plots (cracks)": crack_png, "--vtk": args.vtk},
+                              {"--packing": args.packing, "--config": args.config, "--material": args.material},
+                              directory=("--vtk",))
         fcfg, mat = _read_config(args.config) if args.config else ({}, {})
-        res = flexure.run_stage(
-            args.packing, args.out, material=mat, config=fcfg, material_h5=args.material,
-            load_png=f"{args.plots}_load.png" if args.plots else None,
-            crack_png=f"{args.plots}_cracks.png" if args.plots else None, vtk_dir=args.vtk)
+        with stageio.outputs_together():  # every output written, or none
+            res = flexure.run_stage(
+                args.packing, args.out, material=mat, config=fcfg, material_h5=args.material,
+                load_png=load_png, crack_png=crack_png, vtk_dir=args.vtk)
     except (ValueError, stageio.StageFileError, OSError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     s = res.summary()
     if args.json:

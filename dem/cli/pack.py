@@ -90,6 +90,13 @@ def _run(args):
     out = os.path.abspath(args.out)
     if args.export_yade and os.path.abspath(args.export_yade) == out:
         raise _Bad("--export-yade: must differ from --out")
+    import stageio
+
+    try:
+        stageio.check_outputs({"--out": args.out, "--export-yade": args.export_yade},
+                              {"--from-yade": args.from_yade, "--gradation": args.gradation})
+    except stageio.OutputPathError as exc:
+        raise _Bad(str(exc)) from None
     dims_given = any(getattr(args, k) is not None for k in ("length_mm", "width_mm", "depth_mm"))
     dims = [1e-3 * (getattr(args, k) if getattr(args, k) is not None else d)
             for k, d in (("length_mm", 535.0), ("width_mm", 105.0), ("depth_mm", 105.0))]
@@ -130,14 +137,20 @@ def _run(args):
             p = packing.pack(box, spec, args.seed, solid_fraction=args.solid_fraction)
         except packing.PackingError as exc:
             msg = str(exc)
-            opt = ("--dmin-mm" if "max_spheres" in msg else
-                   "--seed" if msg.startswith("seed") else "--solid-fraction")
+            if "max_spheres" in msg:
+                graded = isinstance(spec, sizes.GradedSizes)
+                opt = "--dmin-mm" if graded else "--radius-mm"
+                if not graded:
+                    msg = msg.replace("raise the cut-off diameter or the scale", "give larger spheres")
+            else:
+                opt = "--seed" if msg.startswith("seed") else "--solid-fraction"
             raise _Bad(f"{opt}: {msg}") from None
         if isinstance(spec, sizes.GradedSizes):
             p.params["gradation_file"] = args.gradation
-    packing.write_packing(out, p, inputs=inputs)
-    if args.export_yade:
-        yade_io.export_yade(args.export_yade, p)
+    with stageio.outputs_together():  # both outputs written, or none
+        packing.write_packing(out, p, inputs=inputs)
+        if args.export_yade:
+            yade_io.export_yade(args.export_yade, p)
     return p
 
 

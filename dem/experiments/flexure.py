@@ -654,8 +654,17 @@ def run_stage(packing_h5, out_h5, material: dict | None = None, config: dict | N
 
         import stageio
 
-        with stageio.read_stage(material_h5) as f:
-            mat.update(json.loads(f.attrs["cpm_params"]))
+        with stageio.read_stage(material_h5) as f:  # a calibration, or a mix's scaled parameters
+            if "cpm_params" not in f.attrs:
+                raise stageio.StageFileError(f"{material_h5}: is a '{f.attrs['stage']}' stage file without CPM "
+                                             "parameters (expected a calibration stage file)")
+            try:
+                cal = json.loads(f.attrs["cpm_params"])
+            except (TypeError, ValueError):
+                raise stageio.StageFileError(f"{material_h5}: attribute 'cpm_params' is not JSON text") from None
+            if not isinstance(cal, dict):
+                raise stageio.StageFileError(f"{material_h5}: attribute 'cpm_params' must be a mapping")
+            mat.update(cal)
         inputs.append(material_h5)
     mat.update(material or {})
     params = CpmParams.from_dict(mat)

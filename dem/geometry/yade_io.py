@@ -129,6 +129,40 @@ def export_yade(path, packing) -> None:
     write_spheres(path, packing.positions, packing.radii)
 
 
+#: largest overlap of two spheres, as a fraction of the smaller radius: a dense packing overlaps by
+#: about 1e-3 of a radius (results of dem.geometry.packing: 5e-4); half a radius is two spheres
+#: in one place
+MAX_OVERLAP_FRACTION = 0.5
+#: largest gap from a sphere to its nearest neighbour, in diameters of that sphere: the spheres of
+#: a packing touch (or nearly); one this far from every other is not part of the specimen
+MAX_GAP_DIAMETERS = 2.0
+
+
+def _check_plausible(path, pos: np.ndarray, r: np.ndarray) -> None:
+    """Refuse a sphere file with two spheres in one place (overlap beyond MAX_OVERLAP_FRACTION of the
+    smaller radius) or a sphere apart from all others (gap beyond MAX_GAP_DIAMETERS diameters)."""
+    n = len(r)
+    if n < 2:
+        return
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(pos)
+    rmax = float(r.max())
+    for i, j in sorted(tree.query_pairs(2.0 * rmax)):
+        d = float(np.linalg.norm(pos[i] - pos[j]))
+        if r[i] + r[j] - d > MAX_OVERLAP_FRACTION * min(r[i], r[j]):
+            raise YadeFormatError(f"{path}: spheres {i} and {j} (counted from 0) overlap by "
+                                  f"{r[i] + r[j] - d:.4g} m, more than {MAX_OVERLAP_FRACTION:g} of the smaller "
+                                  f"radius {min(r[i], r[j]):.4g} m: two spheres in one place")
+    dist, idx = tree.query(pos, k=2)
+    gap = dist[:, 1] - r - r[idx[:, 1]]
+    far = gap > MAX_GAP_DIAMETERS * 2.0 * r
+    if np.any(far):
+        i = int(np.argmax(far))
+        raise YadeFormatError(f"{path}: sphere {i} (x={pos[i].tolist()} m, r={r[i]:.4g} m) is {gap[i]:.4g} m from its "
+                              f"nearest neighbour, more than {MAX_GAP_DIAMETERS:g} diameters: not part of the packed specimen")
+
+
 def packing_from_yade(path, shape=None):
     """A :class:`dem.geometry.packing.Packing` from a YADE sphere file.
 
@@ -153,6 +187,7 @@ def packing_from_yade(path, shape=None):
             i = int(np.argmax(bad))
             raise YadeFormatError(f"{path}: sphere {i} (x={pos[i].tolist()}, r={r[i]:g}) is outside the "
                                   f"container {shape.to_dict()}")
+    _check_plausible(path, pos, r)
     m = packing_metrics(pos, r, shape)
     m["seconds"] = 0.0
     return Packing(positions=pos, radii=r, shape=shape, seed=None, metrics=m,

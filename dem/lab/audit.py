@@ -33,7 +33,6 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from dem.model import concrete
 from dem.experiments.analysis import flexural_strength
@@ -544,8 +543,12 @@ def _read_csv(path: Path) -> pd.DataFrame:
 def _read_yaml(path: Path) -> dict:
     if not path.is_file():
         raise AuditInputError(f"{path}: file not found")
-    with open(path) as fh:
-        d = yaml.safe_load(fh) or {}
+    import stageio
+
+    try:
+        d = stageio.load_yaml(Path(path)) or {}
+    except stageio.YamlError as exc:
+        raise AuditInputError(str(exc)) from None
     if not isinstance(d, dict):
         raise AuditInputError(f"{path}: expected a mapping at the top level")
     return d

@@ -349,17 +349,36 @@ def _check_yaml_values(out: dict, file, lines: Mapping[str, int]) -> None:
 
 # ------------------------------------------------------------------------------------------ csv
 
+#: largest record.yaml read, bytes (a record's metadata is a few kB)
+MAX_YAML_BYTES = 1 << 20
+#: largest curve.csv / cracks.csv read, bytes (a 200 000-row record is about 10 MB)
+MAX_CSV_BYTES = 1 << 30
+#: longest line of a record's CSV, characters (a row is a few numbers)
+MAX_LINE_CHARS = 10_000
+
+
+def _read_text(path: Path, max_bytes: int) -> str:
+    """The text of one of a record's files (a UTF-8 byte-order mark dropped), or a RecordError
+    naming it: not found, a directory, a symlink loop, too large, not UTF-8."""
+    import stageio
+
+    try:
+        return stageio.read_text(path, max_bytes=max_bytes, what="file")
+    except stageio.YamlError as exc:
+        msg = str(exc)
+        prefix = f"{os.fspath(path)}: "
+        raise RecordError(path, msg[len(prefix):] if msg.startswith(prefix) else msg) from None
+
+
 def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...],
                 warnings: list[str] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """Read a numeric CSV strictly. Returns ({column: array}, 1-based line number of each row).
     A column the format does not have is left out, with a warning in ``warnings`` (another tool
     may write more channels, e.g. a temperature); its cells are not read."""
-    try:
-        text = path.read_text().lstrip("\ufeff")  # tolerate a UTF-8 byte-order mark
-    except FileNotFoundError:
-        raise RecordError(path, "file not found") from None
-    except UnicodeDecodeError as e:
-        raise RecordError(path, f"not a text file ({e})") from None
+    text = _read_text(path, MAX_CSV_BYTES)
+    long = next((i for i, ln in enumerate(text.splitlines(), start=1) if len(ln) > MAX_LINE_CHARS), None)
+    if long is not None:
+        raise RecordError(path, f"longer than {MAX_LINE_CHARS} characters: not a record's CSV line", line=long)
     reader = csv.reader(io.StringIO(text))
     try:
         header = next(reader)
@@ -476,16 +495,15 @@ def load_record(path: str | os.PathLike) -> Record:
     if not folder.is_dir():
         raise RecordError(folder, "record folder not found")
     yfile = folder / "record.yaml"
+    text = _read_text(yfile, MAX_YAML_BYTES)
+    import stageio
+
     try:
-        text = yfile.read_text()
-    except FileNotFoundError:
-        raise RecordError(yfile, "file not found") from None
-    try:
-        d = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        raise RecordError(yfile, f"not valid YAML: {getattr(e, 'problem', e)}",
-                          line=(mark.line + 1) if mark is not None else None) from None
+        d = stageio.load_yaml(text, where=yfile)
+    except stageio.YamlError as e:
+        msg = str(e)
+        prefix = f"{os.fspath(yfile)}: "
+        raise RecordError(yfile, msg[len(prefix):] if msg.startswith(prefix) else msg) from None
     lines = _key_lines(text)
     typed, warnings, extra = _parse_yaml(d, yfile, lines)
     cfile = folder / "curve.csv"
@@ -497,7 +515,7 @@ def load_record(path: str | os.PathLike) -> Record:
     curve = Curve(**cols)
     cracks = None
     kfile = folder / "cracks.csv"
-    if kfile.exists() and not kfile.read_text().strip("\ufeff \t\r\n"):
+    if (kfile.exists() or kfile.is_symlink()) and not _read_text(kfile, MAX_CSV_BYTES).strip("\ufeff \t\r\n"):
         warnings.append(f"{os.fspath(kfile)}: empty file: taken as no cracks recorded")
     elif kfile.exists():
         kcols, klines = _read_table(kfile, *CRACK_COLUMNS, warnings=warnings)

@@ -165,11 +165,17 @@ def read_mixes(path, root=None, check_files: bool = True) -> dict[str, Mix]:
     (cement 50–1200, water 50–400, aggregates 0–2500 kg/m³, air 0–20 %, specific gravities
     cement 2–3.5, aggregates 1.5–3.5); sieve tables that exist (``check_files``); at least one row.
     """
+    import stageio
+
     path = Path(path)
+    if not path.exists() and not path.is_symlink():
+        raise MixTableError(f"{path}: mix table not found")
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise MixTableError(f"{path}: mix table not found") from None
+        text = stageio.read_text(path, max_bytes=1 << 20, what="mix table (CSV)")
+    except stageio.YamlError as exc:
+        raise MixTableError(str(exc)) from None
+    if max((len(ln) for ln in text.splitlines()), default=0) > 10_000:
+        raise MixTableError(f"{path}: a line longer than 10000 characters: not a mix table")
     rows = list(csv.DictReader(io.StringIO(text)))
     header = next(csv.reader(io.StringIO(text)), [])
     header = [h.strip() for h in header]

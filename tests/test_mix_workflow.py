@@ -199,6 +199,11 @@ PLUGINS = {"slurm": ["snakemake_executor_plugin_slurm"],
            "kubernetes": ["snakemake_executor_plugin_kubernetes", "snakemake_storage_plugin_s3"]}
 
 
+def _value(resource):
+    """A rule's resource as a plain value (Snakemake wraps it in a Resource object)."""
+    return getattr(resource, "value", resource)
+
+
 def _rules():
     """The workflow's rules (smoke config), parsed through the API without building a DAG."""
     from snakemake.api import SnakemakeApi
@@ -216,7 +221,9 @@ def _rules():
                 files = [str(f) for f in r.input if isinstance(f, str)]
                 out[r.name] = dict(dem=any(f.endswith(("dem/model/simulation.py", "dem/geometry/packing.py")) for f in files),
                                    solver=any(f.endswith("dem/model/simulation.py") for f in files),
-                                   mem_mb=r.resources.get("mem_mb"), cores=r.resources.get("_cores"))
+                                   mem_mb=_value(r.resources.get("mem_mb")), runtime=_value(r.resources.get("runtime")),
+                                   cores=_value(r.resources.get("_cores")),
+                                   benchmark=str(r.benchmark) if r.benchmark is not None else None)
     return out
 
 
@@ -225,21 +232,50 @@ def rules():
     return _rules()
 
 
+RESOURCES = REPO / "workflow" / "resources.yaml"
+DEM_RULES = {"flexure", "calibration", "prediction", "fitted_flexure", "mix_beam", "packing", "specimen_packing",
+             "grading_packing", "grading_calibration"}
+
+
+def _resource_problems(rules, table):
+    """What is wrong with the rules' declared resources against the one table: every rule (but
+    the target 'all') threads >= 1, mem_mb >= 500 and runtime >= 5 minutes, equal to its row of
+    ``table``; every rule a benchmark file results/benchmarks/{rule}/...tsv."""
+    out = []
+    for name, r in sorted(rules.items()):
+        if name == "all":
+            continue
+        row = table.get(name) or {}
+        for key, got, least in (("threads", r["cores"], 1), ("mem_mb", r["mem_mb"], 500), ("runtime", r["runtime"], 5)):
+            want = row.get(key)
+            if not isinstance(want, int) or want < least:
+                out.append(f"{name}: {key} not declared in the table (>= {least})")
+            elif got != want:
+                out.append(f"{name}: {key} {got} != the table's {want}")
+        if not (r["benchmark"] or "").startswith(f"results/benchmarks/{name}/"):
+            out.append(f"{name}: no benchmark file ({r['benchmark']})")
+    out += [f"{n}: the table names no rule" for n in sorted(set(table) - set(rules))]
+    return out
+
+
+def test_every_rule_reads_its_threads_and_resources_from_the_one_table(rules):
+    table = yaml.safe_load(RESOURCES.read_text())
+    assert DEM_RULES <= {n for n, r in rules.items() if r["dem"]}
+    assert _resource_problems(rules, table) == []
+    # and the check fails on a DEM rule with no declared memory, or a table that disagrees with a rule
+    no_mem = {**table, "flexure": {k: v for k, v in table["flexure"].items() if k != "mem_mb"}}
+    assert _resource_problems(rules, no_mem) == ["flexure: mem_mb not declared in the table (>= 500)"]
+    other = {**table, "mix_beam": {**table["mix_beam"], "threads": 1}}
+    assert _resource_problems(rules, other) == ["mix_beam: threads 2 != the table's 1"]
+    no_bench = {**rules, "flexure": {**rules["flexure"], "benchmark": None}}
+    assert _resource_problems(no_bench, table) == ["flexure: no benchmark file (None)"]
+
+
 @pytest.mark.parametrize("profile", ["slurm", "kubernetes"])
-def test_profile_declares_threads_and_memory_of_every_dem_rule(profile, rules):
+def test_profiles_do_not_declare_resources_again(profile):
     cfg = yaml.safe_load((PROFILES / profile / "config.yaml").read_text())
     assert cfg["executor"] == profile
-    threads, res = cfg["set-threads"], cfg["set-resources"]
-    dem_rules = sorted(n for n, r in rules.items() if r["dem"])
-    # the DEM solves (rules whose code inputs include the solver) and the packings
-    assert {"flexure", "calibration", "prediction", "fitted_flexure", "mix_beam"} <= set(dem_rules)
-    for name in dem_rules:
-        assert isinstance(threads.get(name), int) and threads[name] >= 1, (profile, name)
-        assert isinstance(res.get(name, {}).get("mem_mb"), int) and res[name]["mem_mb"] >= 500, (profile, name)
-        assert isinstance(res[name].get("runtime"), int) and res[name]["runtime"] >= 5, (profile, name)
-    # no typo: every rule the profile names exists
-    assert set(threads) | set(res) <= set(rules), sorted((set(threads) | set(res)) - set(rules))
-    assert {"mem_mb", "runtime"} <= set(cfg["default-resources"])
+    assert not {"set-threads", "set-resources", "default-resources"} & set(cfg), sorted(cfg)
 
 
 def test_mix_beam_rule_declares_its_resources(rules):

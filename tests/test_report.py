@@ -203,3 +203,35 @@ def test_bad_inputs_write_nothing(stages, tmp_path):
         _build(stages, out, audit=stages / "beam_seed1.h5")
     assert out.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+_BENCH_HEAD = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+
+
+def test_report_per_rule_time_table_from_benchmark_files(tmp_path):
+    """The timings section sums Snakemake's benchmark files per rule (the folder name) and names the
+    longest job (the file's stem); a file that is not a benchmark table is refused by name."""
+    b = tmp_path / "benchmarks"
+    rows = {("flexure", "uniform_1"): (12.5, 310.2), ("flexure", "graded_1"): (20.25, 402.0),
+            ("calibration", "uniform"): (100.0, 512.7)}
+    files = []
+    for (rule, job), (s, rss) in rows.items():
+        f = b / rule / f"{job}.tsv"
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text(_BENCH_HEAD + f"{s}\t0:00:{int(s):02d}\t{rss}\t1\t1\t1\t0\t0\t50\t{s}\n")
+        files.append(f)
+    got = report.read_benchmarks(files)
+    assert [(g["rule"], g["job"], g["s"]) for g in got] == [(r, j, v[0]) for (r, j), v in rows.items()]
+    html = report.build_report(tmp_path / "r.html", experiments_csv=EXPERIMENTS, benchmarks=files).read_text()
+    sec = html[html.index('<section id="timings">'):]
+    sec = sec[:sec.index("</section>")]
+    cells = re.findall(r"<td>([^<]*)</td>", sec)
+    assert cells[cells.index("flexure"):cells.index("flexure") + 5] == ["flexure", "2", "32.8", "20.2 (graded_1)", "402"]
+    assert cells[cells.index("calibration"):cells.index("calibration") + 5] == ["calibration", "1", "100.0",
+                                                                              "100.0 (uniform)", "513"]
+    assert "3 jobs, 132.8 s" in sec
+    bad = b / "flexure" / "broken.tsv"
+    bad.write_text("s\tmax_rss\n")
+    with pytest.raises(report.ReportError, match="broken.tsv: not a Snakemake benchmark table"):
+        report.build_report(tmp_path / "r2.html", experiments_csv=EXPERIMENTS, benchmarks=[bad])
+    assert not (tmp_path / "r2.html").exists()

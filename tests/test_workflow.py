@@ -8,6 +8,7 @@ from pathlib import Path
 
 import h5py
 import pytest
+import yaml
 
 import stageio
 
@@ -93,9 +94,40 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     assert summary[0].startswith("record,effect,") and any(l.startswith("batch_A_beam3,") for l in summary)
     html = (res / "report" / "report.html").read_text()
     assert "data:image/png;base64," in html and "6.04" in html
+    # the per-rule time table from the DEM jobs' benchmark files
+    assert (res / "benchmarks" / "flexure" / "uniform_1.tsv").is_file()
+    sec = html[html.index('<section id="timings">'):]
+    sec = sec[:sec.index("</section>")]
+    assert all(f"<td>{r}</td>" in sec for r in ("flexure", "packing", "calibration", "mix_beam", "grading_calibration"))
+    # the graded mixes' gradings: a stage (checkpoint), not computed while the DAG is built
+    assert json.loads((res / "mixes" / "gradings.json").read_text()) == {"base": "base", "wc040": "base"}
     # a second run finds everything up to date and does nothing
     proc = snakemake(tmp_path, "--configfile", str(SMOKE), "--dry-run")
     assert "Nothing to be done" in proc.stdout + proc.stderr
+    # a config edit the report does not use reruns the diagnosis, not the report
+    cfg = yaml.safe_load(SMOKE.read_text())
+    cfg["diagnosis"]["budget"] = 21
+    edited = tmp_path / "edited.yaml"
+    edited.write_text(yaml.safe_dump(cfg))
+    jobs = _dry_jobs(tmp_path, "--configfile", str(edited))
+    assert "diagnosis" in jobs and "report" not in jobs, jobs
+    # editing a module the packing rule's script imports (through dem.geometry.packing) reruns it
+    cells = REPO / "dem" / "kernels" / "cells.py"
+    st = cells.stat()
+    try:
+        os.utime(cells, (st.st_atime, st.st_mtime + 3600))
+        jobs = _dry_jobs(tmp_path, "--configfile", str(SMOKE))
+    finally:
+        os.utime(cells, ns=(st.st_atime_ns, st.st_mtime_ns))
+    assert "packing" in jobs and "flexure" in jobs and "audit" not in jobs, jobs
+
+
+def _dry_jobs(workdir, *args):
+    """Rule names of the jobs a dry run would run."""
+    import re
+
+    proc = snakemake(workdir, "--dry-run", *args)
+    return set(re.findall(r"^rule (\w+):", proc.stdout, re.M))
 
 
 def test_diagnosis_rule_finds_companions_by_name_without_companions_yaml(tmp_path):

@@ -77,7 +77,7 @@ import numpy as np
 from dem.model import concrete
 
 __all__ = ["Mix", "MixTableError", "read_mixes", "mix_volume", "mix_targets_dict", "run_targets_stage",
-           "read_targets", "scaled_params", "run_params_stage", "read_params", "beam_stats", "sweep_rows",
+           "read_targets", "grading_groups_of_curves", "scaled_params", "run_params_stage", "read_params", "beam_stats", "sweep_rows",
            "run_sweep_stage", "read_sweep", "STAGE_TARGETS", "STAGE_PARAMS", "STAGE_SWEEP", "ANCHORS",
            "FC_RATIO_MODES", "REQUIRED_COLUMNS", "OPTIONAL_COLUMNS", "MODELS", "GRADING_TOL_PP",
            "combined_gradation", "resolved_sizes", "psd_difference_pp", "grading_groups"]
@@ -284,9 +284,28 @@ def grading_groups(mixes: Mapping[str, Mix], base: str, dmin_mm: float = 4.75, s
     if base not in mixes:
         raise MixTableError(f"grading groups: base mix {base!r} is not a mix ({', '.join(mixes)})")
     specs = {n: resolved_sizes(m, dmin_mm, scale) for n, m in mixes.items()}
+    return _group(specs, base, tol_pp)
+
+
+def grading_groups_of_curves(curves: Mapping[str, tuple], base: str, dmin_mm: float = 4.75,
+                             scale: float = 1.0, tol_pp: float = GRADING_TOL_PP) -> dict[str, str]:
+    """:func:`grading_groups` from the mixes' combined gradations already computed:
+    ``curves = {mix: (sieve_mm, percent_passing)}`` (sieves descending, mm; percent 0-100), in
+    table order, e.g. read from the mixes' combined gradation stage files."""
+    from dem.geometry.sizes import graded_from_curve
+
+    if base not in curves:
+        raise MixTableError(f"grading groups: base mix {base!r} is not a mix ({', '.join(curves)})")
+    specs = {n: graded_from_curve(np.asarray(s, float), np.asarray(p, float), dmin_mm=dmin_mm, scale=scale,
+                                  sampling="mass-log", source=f"mix {n!r}")
+             for n, (s, p) in curves.items()}
+    return _group(specs, base, tol_pp)
+
+
+def _group(specs, base, tol_pp):
     reps = [base]
     out = {base: base}
-    for n in mixes:
+    for n in specs:
         if n == base:
             continue
         for r in reps:

@@ -51,7 +51,7 @@ import numpy as np
 
 import stageio
 
-__all__ = ["ReportError", "build_report", "report_figures", "figure_for", "GRADATION_FIGURE_SUFFIXES",
+__all__ = ["ReportError", "build_report", "read_benchmarks", "report_figures", "figure_for", "GRADATION_FIGURE_SUFFIXES",
            "FLEXURE_FIGURE_SUFFIXES", "DIM_TOL_MM", "specimen_for_run"]
 
 #: figures the gradation stage writes beside ``<name>.h5``
@@ -699,10 +699,58 @@ def _section_mixes(sweep: Path | None) -> str:
     return _img(figure_for(sweep, ".png"), "mix sweep") + _table(head, rows) + note
 
 
+#: columns of a Snakemake benchmark file used here (seconds of wall time, MB of peak resident memory)
+_BENCH_COLS = ("s", "max_rss", "cpu_time")
+
+
+def read_benchmarks(paths) -> list[dict]:
+    """Per-rule times from Snakemake benchmark files ``results/benchmarks/{rule}/{job}.tsv`` (the
+    rule is the file's folder name, the job its stem): one dict per file with ``rule``, ``job``,
+    ``s`` (wall time, s), ``max_rss`` (peak resident memory, MB; NaN where not measured) and
+    ``cpu_time`` (s).  Raises ReportError naming a file that is missing or not a benchmark table."""
+    import csv
+
+    out = []
+    for p in _paths(paths):
+        if not p.is_file():
+            raise ReportError(f"{p}: report input not found")
+        try:
+            rows = list(csv.DictReader(p.read_text(encoding="utf-8").splitlines(), delimiter="\t"))
+            row = rows[-1]
+            vals = {}
+            for k in _BENCH_COLS:
+                v = row.get(k)
+                vals[k] = float(v) if v not in (None, "", "-", "NA") else float("nan")
+        except (IndexError, ValueError, UnicodeDecodeError) as exc:
+            raise ReportError(f"{p}: not a Snakemake benchmark table ({exc or 'no row'})") from None
+        out.append(dict(rule=p.parent.name, job=p.stem, **vals))
+    return out
+
+
+def _section_timings(bench: list[dict]) -> str:
+    """The per-rule time table: jobs, total and longest wall time, peak memory, from the benchmark files."""
+    if not bench:
+        return '<p class="note">No benchmark files given.</p>'
+    by_rule: dict[str, list[dict]] = {}
+    for b in bench:
+        by_rule.setdefault(b["rule"], []).append(b)
+    rows = []
+    for rule in sorted(by_rule):
+        bs = by_rule[rule]
+        longest = max(bs, key=lambda b: b["s"])
+        rss = [b["max_rss"] for b in bs if _finite(b["max_rss"])]
+        rows.append([rule, str(len(bs)), _n(sum(b["s"] for b in bs), 1), f"{_n(longest['s'], 1)} ({_e(longest['job'])})",
+                     _n(max(rss), 0) if rss else "—"])
+    total = sum(b["s"] for b in bench)
+    return (_table(["rule", "jobs", "wall time s (sum)", "longest job s", "peak RSS MB"], rows)
+            + f'<p class="note">{len(bench)} jobs, {_n(total, 1)} s of wall time in all, from Snakemake\'s '
+              '<code>benchmark:</code> files (results/benchmarks/{rule}/{job}.tsv).</p>')
+
+
 # ------------------------------------------------------------------------------------ the report
 def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, calibration=(), predictions=(),
                  fitted=(), experiments_csv="data/seed/flexure_tests.csv", config=None,
-                 figures_dir=None, title: str = "concrete-dem: run report", mix_sweep=None) -> Path:
+                 figures_dir=None, title: str = "concrete-dem: run report", mix_sweep=None, benchmarks=()) -> Path:
     """Write the run's report as one self-contained HTML file ``out_html`` (atomic) and return its path.
 
     gradation, packing, flexure : stage files (paths) of those stages; the PNGs beside gradation and
@@ -716,6 +764,8 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     config : the run's configuration (a mapping; dumped as YAML).
     figures_dir : where figures generated here (calibration curves) are also written as PNG (None: nowhere).
     mix_sweep : the ``mix_sweep`` stage file of the mix what-ifs (its PNG beside it is embedded), or None.
+    benchmarks : Snakemake benchmark files ``{rule}/{job}.tsv`` (:func:`read_benchmarks`): the
+        per-rule time table.
 
     Raises ReportError (a ValueError) naming the file when a stage file is missing or of the wrong
     kind; nothing is written then.
@@ -731,6 +781,7 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     pred_runs = [(p, _read_flexure(p)) for p in pred_p]
     fit_runs = [(p, _read_flexure(p)) for p in fit_p]
     table, table_src = _experiments(experiments_csv, audit_p)
+    bench = read_benchmarks(benchmarks)
 
     sections = []
     g_html, _ = _section_gradation(grad_p)
@@ -746,6 +797,7 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     sections.append(("mixes", "Mix what-ifs", _section_mixes(mix_p)))
     sections.append(("audit", "Audit of the experimental records", _section_audit(audit_p)
                      + "<h3>Values used by this report</h3>" + _section_used()))
+    sections.append(("timings", "Timings per rule", _section_timings(bench)))
     stage_files = ([("gradation", p) for p in grad_p] + [("packing", p) for p in pack_p]
                    + [("flexure", p) for p in flex_p] + [("calibration", p) for p in cal_p]
                    + [("prediction", p) for p in pred_p] + [("fit", p) for p in fit_p]

@@ -15,7 +15,14 @@ rule audit:
     output:
         h5=f"{RESULTS}/audit/seed.h5",
         md=report(f"{RESULTS}/audit/seed.md", caption="../report/audit.rst", category="Audit"),
+    threads: threads_of("audit")
+    resources:
+        **resources_of("audit"),
+    benchmark:
+        benchmark_of('audit'),
     log:
         f"{RESULTS}/logs/audit.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_audit.py"

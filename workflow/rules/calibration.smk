@@ -41,12 +41,15 @@ rule calibration:
         disc_mm=CAL.get("disc_mm"),
         tol=CAL["tol"],
         platens=CAL.get("platens", "fixed"),
-    threads: 2
+    threads: threads_of("calibration")
     resources:
-        mem_mb=2000,
-        runtime=60,
+        **resources_of("calibration"),
+    benchmark:
+        benchmark_of("calibration", 'model'),
     log:
         f"{RESULTS}/logs/calibration_{{model}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_calibration.py"
 
@@ -63,12 +66,15 @@ rule specimen_packing:
     params:
         dims=lambda w: {k: float(SPECIMENS[w.code][k]) for k in ("length_mm", "width_mm", "height_mm")},
         radius_mm=PACK["radius_mm"],
-    threads: 1
+    threads: threads_of("specimen_packing")
     resources:
-        mem_mb=1000,
-        runtime=15,
+        **resources_of("specimen_packing"),
+    benchmark:
+        benchmark_of("specimen_packing", 'code', 'model', 'seed'),
     log:
         f"{RESULTS}/logs/specimen_packing_{{code}}_{{model}}_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_specimen_packing.py"
 
@@ -87,12 +93,15 @@ rule prediction:
         seed=r"\d+",
     params:
         flexure=lambda w: {**FLEX, "span_mm": float(SPECIMENS[w.code]["span_mm"])},
-    threads: 2
+    threads: threads_of("prediction")
     resources:
-        mem_mb=2000,
-        runtime=30,
+        **resources_of("prediction"),
+    benchmark:
+        benchmark_of("prediction", 'code', 'model', 'seed'),
     log:
         f"{RESULTS}/logs/prediction_{{code}}_{{model}}_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_prediction.py"
 
@@ -128,8 +137,15 @@ rule beam_fit:
     wildcard_constraints:
         model="uniform",
         fitset=r"all|on-[^_/]+",
+    threads: threads_of("beam_fit")
+    resources:
+        **resources_of("beam_fit"),
+    benchmark:
+        benchmark_of('beam_fit', 'model', 'fitset'),
     log:
         f"{RESULTS}/logs/beam_fit_{{model}}_{{fitset}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_beam_fit.py"
 
@@ -149,12 +165,15 @@ rule fitted_flexure:
         seed=r"\d+",
     params:
         flexure=lambda w: {**FLEX, "span_mm": float(SPECIMENS[w.code]["span_mm"])},
-    threads: 2
+    threads: threads_of("fitted_flexure")
     resources:
-        mem_mb=2000,
-        runtime=30,
+        **resources_of("fitted_flexure"),
+    benchmark:
+        benchmark_of("fitted_flexure", 'code', 'model', 'fitset', 'seed'),
     log:
         f"{RESULTS}/logs/fitted_{{code}}_{{model}}_{{fitset}}_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_prediction.py"
 
@@ -166,7 +185,14 @@ rule leave_one_out:
         code=code_inputs("run_leave_one_out.py"),
     output:
         md=f"{RESULTS}/beams/leave_one_out.md",
+    threads: threads_of("leave_one_out")
+    resources:
+        **resources_of("leave_one_out"),
+    benchmark:
+        benchmark_of('leave_one_out'),
     log:
         f"{RESULTS}/logs/leave_one_out.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_leave_one_out.py"

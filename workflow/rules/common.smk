@@ -5,6 +5,48 @@ RESULTS = config["results_dir"]
 BASE = workflow.basedir
 
 
+#: threads and resources of every rule, one table (workflow/resources.yaml)
+RESOURCES_YAML = os.path.join(BASE, "workflow", "resources.yaml")
+
+
+def _resource_table():
+    import pathlib
+
+    import stageio
+
+    table = stageio.load_yaml(pathlib.Path(RESOURCES_YAML)) or {}
+    for name, row in table.items():
+        if not isinstance(row, dict) or not {"threads", "mem_mb", "runtime"} <= set(row):
+            raise ValueError(f"{RESOURCES_YAML}: rule {name!r}: needs threads, mem_mb and runtime")
+    return table
+
+
+RESOURCES = _resource_table()
+
+
+def _resource_row(rule):
+    if rule not in RESOURCES:
+        raise ValueError(f"{RESOURCES_YAML}: no row for rule {rule!r} (threads, mem_mb, runtime)")
+    return RESOURCES[rule]
+
+
+def threads_of(rule):
+    """The threads of ``rule`` (workflow/resources.yaml)."""
+    return int(_resource_row(rule)["threads"])
+
+
+def resources_of(rule):
+    """The resources of ``rule`` but its threads (workflow/resources.yaml): mem_mb, runtime (minutes)."""
+    return {k: v for k, v in _resource_row(rule).items() if k != "threads"}
+
+
+def benchmark_of(rule, *wildcards):
+    """The benchmark file of a job of ``rule``: results/benchmarks/{rule}/{wildcards}.tsv (the
+    wildcards' values joined by '_'; 'all' for a rule without wildcards)."""
+    stem = "_".join("{%s}" % w for w in wildcards) or "all"
+    return f"{RESULTS}/benchmarks/{rule}/{stem}.tsv"
+
+
 def repo_path(p):
     """A config path: absolute as given, else relative to the repository (the Snakefile's folder)."""
     return p if os.path.isabs(p) else os.path.join(BASE, p)

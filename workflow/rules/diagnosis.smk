@@ -22,10 +22,11 @@ DIAG = config.get("diagnosis", {}) or {}
 DIAG_RECORDS = repo_path(DIAG.get("records_dir", "data/records"))
 DIAG_REFS = DIAG.get("references") or {}
 if not DIAG_REFS and os.path.exists(os.path.join(DIAG_RECORDS, "companions.yaml")):
-    import yaml as _yaml
+    import pathlib as _pathlib
 
-    with open(os.path.join(DIAG_RECORDS, "companions.yaml")) as _fh:
-        DIAG_REFS = _yaml.safe_load(_fh) or {}
+    import stageio as _stageio
+
+    DIAG_REFS = _stageio.load_yaml(_pathlib.Path(DIAG_RECORDS, "companions.yaml")) or {}
 
 
 DIAG_AUTO_REFS = not DIAG_REFS
@@ -68,9 +69,16 @@ def _diagnosis_record_files(wc):
     return files
 
 
+def _diagnosis_calibration():
+    """The DEM simulator's calibrated parameters: this run's calibration (an input, under
+    results_dir); none for the hinge surrogate, which takes the record's stated material."""
+    return [f"{RESULTS}/calibration/uniform.h5"] if DIAG.get("simulator", "hinge") == "dem" else []
+
+
 rule diagnosis:
     input:
         record=_diagnosis_record_files,
+        calibration=_diagnosis_calibration(),
         code=code_inputs("run_diagnosis.py"),
     output:
         json=f"{RESULTS}/diagnosis/{{record}}.json",
@@ -86,12 +94,16 @@ rule diagnosis:
         radius_mm=float(DIAG.get("radius_mm", 5.0)),
         effects=DIAG.get("effects"),
         cache_dir=f"{RESULTS}/diagnosis/packings",
-    threads: 2
+        calibration_h5=(_diagnosis_calibration() or [None])[0],
+    threads: threads_of("diagnosis")
     resources:
-        mem_mb=2000,
-        runtime=60,
+        **resources_of("diagnosis"),
+    benchmark:
+        benchmark_of("diagnosis", 'record'),
     log:
         f"{RESULTS}/logs/diagnosis_{{record}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_diagnosis.py"
 
@@ -105,7 +117,14 @@ rule diagnosis_summary:
     output:
         csv=f"{RESULTS}/diagnosis/summary.csv",
         md=report(f"{RESULTS}/diagnosis/summary.md", category="Diagnosis"),
+    threads: threads_of("diagnosis_summary")
+    resources:
+        **resources_of("diagnosis_summary"),
+    benchmark:
+        benchmark_of('diagnosis_summary'),
     log:
         f"{RESULTS}/logs/diagnosis_summary.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/diagnosis_summary.py"

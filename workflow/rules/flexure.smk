@@ -26,11 +26,14 @@ rule flexure:
     params:
         flexure=FLEX,
         material=MATERIAL,
-    threads: 2
+    threads: threads_of("flexure")
     resources:
-        mem_mb=2000,
-        runtime=30,
+        **resources_of("flexure"),
+    benchmark:
+        benchmark_of("flexure", 'model', 'seed'),
     log:
         f"{RESULTS}/logs/flexure_{{model}}_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_flexure.py"

@@ -18,8 +18,15 @@ rule gradation:
         png=report(f"{RESULTS}/gradation/{{agg}}.png", caption="../report/gradation.rst", category="Gradation"),
     wildcard_constraints:
         agg="|".join(AGGREGATES),
+    threads: threads_of("gradation")
+    resources:
+        **resources_of("gradation"),
+    benchmark:
+        benchmark_of('gradation', 'agg'),
     log:
         f"{RESULTS}/logs/gradation_{{agg}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_gradation.py"
 
@@ -33,7 +40,14 @@ rule gradation_combined:
         png=report(f"{RESULTS}/gradation/combined.png", caption="../report/gradation.rst", category="Gradation"),
     params:
         masses_kg_m3=[config["mix"][f"{a}_kg_m3"] for a in AGGREGATES],
+    threads: threads_of("gradation_combined")
+    resources:
+        **resources_of("gradation_combined"),
+    benchmark:
+        benchmark_of('gradation_combined'),
     log:
         f"{RESULTS}/logs/gradation_combined.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_gradation_combined.py"

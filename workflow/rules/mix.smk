@@ -36,11 +36,11 @@ MIX_SEEDS = MIXCFG.get("seeds", [1, 2])
 MIX_MODEL = MIXCFG.get("model", "uniform")
 MIX_DMIN = float(MIXCFG.get("dmin_mm", 4.75))
 MIX_SCALE = float(MIXCFG.get("scale", 1.0))
-if MIXES and MIX_MODEL == "graded":
-    GRADING = _whatif.grading_groups(MIXES, MIX_BASE, dmin_mm=MIX_DMIN, scale=MIX_SCALE)
-else:
-    GRADING = {}  # uniform: one packing and one calibration for every mix
-GRADINGS = sorted(set(GRADING.values()))
+# graded: which mixes share a grading is science (their sieve analyses and size distributions), so
+# it is a stage, not computed while the DAG is built: checkpoint mix_gradings writes
+# results/mixes/gradings.json ({mix: grading}) from the mixes' combined gradations, and the rules
+# that need a mix's grading read it through the checkpoint (mix_grading()).
+GRADINGS_JSON = f"{RESULTS}/mixes/gradings.json"
 GRADE_RES = f"{RESULTS}/grading~{{grading}}"
 MIX_SPECIMEN = MIXCFG.get("specimen") or (next(iter(SPECIMENS)) if SPECIMENS else None)
 if MIXES and MIX_SPECIMEN not in SPECIMENS:
@@ -60,20 +60,28 @@ def mix_beam_outputs():
 
 wildcard_constraints:
     mix="|".join(MIXES) if MIXES else "(?!)",
-    grading="|".join(GRADINGS) if GRADINGS else "(?!)",
+    grading="|".join(MIXES) if MIXES and MIX_MODEL == "graded" else "(?!)",  # a grading is named by a mix
+
+
+def mix_grading(name):
+    """The grading of mix ``name`` (graded model), from checkpoint mix_gradings' output."""
+    import json
+
+    with open(checkpoints.mix_gradings.get().output.json, encoding="utf-8") as fh:
+        return json.load(fh)[name]
 
 
 def mix_calibration(w):
     """The calibration a mix's parameters are scaled from."""
     if MIX_MODEL == "graded":
-        return f"{RESULTS}/grading~{GRADING[w.mix]}/calibration.h5"
+        return f"{RESULTS}/grading~{mix_grading(w.mix)}/calibration.h5"
     return f"{RESULTS}/calibration/{MIX_MODEL}.h5"
 
 
 def mix_packing(w):
     """The packing of a mix's beam of seed ``w.seed``."""
     if MIX_MODEL == "graded":
-        return f"{RESULTS}/grading~{GRADING[w.mix]}/beam_seed{w.seed}.packing.h5"
+        return f"{RESULTS}/grading~{mix_grading(w.mix)}/beam_seed{w.seed}.packing.h5"
     return f"{RESULTS}/beams/{MIX_SPECIMEN}/{MIX_MODEL}_seed{w.seed}.packing.h5"
 
 
@@ -91,14 +99,43 @@ rule mix_gradation:
     params:
         fine_kg_m3=lambda w: MIXES[w.mix].fine_kg_m3,
         coarse_kg_m3=lambda w: MIXES[w.mix].coarse_kg_m3,
-    threads: 1
+    threads: threads_of("mix_gradation")
     resources:
-        mem_mb=500,
-        runtime=5,
+        **resources_of("mix_gradation"),
+    benchmark:
+        benchmark_of('mix_gradation', 'mix'),
     log:
         f"{RESULTS}/logs/mix~{{mix}}/gradation.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_mix_gradation.py"
+
+
+checkpoint mix_gradings:
+    """{mix: grading} of the graded model: mixes whose resolved size distributions agree within
+    dem.mix.whatif.GRADING_TOL_PP share a grading (the base mix first)."""
+    input:
+        combined=expand(f"{RESULTS}/mix~{{mix}}/gradation/combined.h5", mix=list(MIXES)),
+        code=code_inputs("run_mix_gradings.py"),
+    output:
+        json=GRADINGS_JSON,
+    params:
+        mixes=list(MIXES),
+        base=MIX_BASE,
+        dmin_mm=MIX_DMIN,
+        scale=MIX_SCALE,
+    threads: threads_of("mix_gradings")
+    resources:
+        **resources_of("mix_gradings"),
+    benchmark:
+        benchmark_of('mix_gradings'),
+    log:
+        f"{RESULTS}/logs/mix_gradings.log",
+    conda:
+        "../envs/concrete-dem.yaml"
+    script:
+        "../scripts/run_mix_gradings.py"
 
 
 rule mix_targets:
@@ -113,12 +150,15 @@ rule mix_targets:
         depth_mm=lambda w: float(SPECIMENS[MIX_SPECIMEN]["height_mm"]),
         anchor=MIXCFG.get("anchor", "base"),
         abrams_B=MIXCFG.get("abrams_B", 7.0),
-    threads: 1
+    threads: threads_of("mix_targets")
     resources:
-        mem_mb=500,
-        runtime=5,
+        **resources_of("mix_targets"),
+    benchmark:
+        benchmark_of('mix_targets', 'mix'),
     log:
         f"{RESULTS}/logs/mix~{{mix}}/targets.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_mix_targets.py"
 
@@ -132,12 +172,15 @@ rule mix_params:
         h5=f"{MIX_RES}/params.h5",
     params:
         fc_ratio=MIXCFG.get("fc_ratio", "keep"),
-    threads: 1
+    threads: threads_of("mix_params")
     resources:
-        mem_mb=500,
-        runtime=5,
+        **resources_of("mix_params"),
+    benchmark:
+        benchmark_of('mix_params', 'mix'),
     log:
         f"{RESULTS}/logs/mix~{{mix}}/params.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_mix_params.py"
 
@@ -155,12 +198,15 @@ rule mix_beam:
         seed=r"\d+",
     params:
         flexure=lambda w: {**FLEX, "span_mm": float(SPECIMENS[MIX_SPECIMEN]["span_mm"])},
-    threads: 2
+    threads: threads_of("mix_beam")
     resources:
-        mem_mb=2000,
-        runtime=30,
+        **resources_of("mix_beam"),
+    benchmark:
+        benchmark_of("mix_beam", 'mix', 'seed'),
     log:
         f"{RESULTS}/logs/mix~{{mix}}/beam_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_mix_beam.py"
 
@@ -177,12 +223,15 @@ rule grading_packing:
         dims=lambda w: {k: float(SPECIMENS[MIX_SPECIMEN][k]) for k in ("length_mm", "width_mm", "height_mm")},
         sizes={"dmin_mm": MIX_DMIN, "scale": MIX_SCALE},
         solid_fraction=MIXCFG.get("solid_fraction"),
-    threads: 1
+    threads: threads_of("grading_packing")
     resources:
-        mem_mb=1000,
-        runtime=15,
+        **resources_of("grading_packing"),
+    benchmark:
+        benchmark_of("grading_packing", 'grading', 'seed'),
     log:
         f"{RESULTS}/logs/grading~{{grading}}/packing_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_grading_packing.py"
 
@@ -208,12 +257,15 @@ rule grading_calibration:
         prism_mm=MIXCFG.get("prism_mm"),
         solid_fraction=MIXCFG.get("solid_fraction"),
         disc_mm=MIXCFG.get("disc_mm"),
-    threads: 2
+    threads: threads_of("grading_calibration")
     resources:
-        mem_mb=2000,
-        runtime=60,
+        **resources_of("grading_calibration"),
+    benchmark:
+        benchmark_of("grading_calibration", 'grading'),
     log:
         f"{RESULTS}/logs/grading~{{grading}}/calibration.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_grading_calibration.py"
 
@@ -224,6 +276,7 @@ rule mix_sweep:
         params=expand(f"{RESULTS}/mix~{{mix}}/params.h5", mix=list(MIXES)),
         gradation=expand(f"{RESULTS}/mix~{{mix}}/gradation/{{g}}.h5", mix=list(MIXES), g=["fine", "coarse", "combined"]),
         beams=mix_beam_outputs(),
+        gradings=[GRADINGS_JSON] if MIX_MODEL == "graded" else [],
         code=code_inputs("run_mix_sweep.py"),
     output:
         h5=f"{RESULTS}/mixes/sweep.h5",
@@ -235,13 +288,15 @@ rule mix_sweep:
         base=MIX_BASE,
         seeds=MIX_SEEDS,
         results=RESULTS,
-        grading=GRADING,
         model=MIX_MODEL,
-    threads: 1
+    threads: threads_of("mix_sweep")
     resources:
-        mem_mb=1000,
-        runtime=5,
+        **resources_of("mix_sweep"),
+    benchmark:
+        benchmark_of('mix_sweep'),
     log:
         f"{RESULTS}/logs/mix_sweep.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_mix_sweep.py"

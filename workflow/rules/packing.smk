@@ -23,11 +23,14 @@ rule packing:
         radius_mm=PACK["radius_mm"],
         dmin_mm=PACK["dmin_mm"],
         solid_fraction=PACK["solid_fraction"],
-    threads: 1
+    threads: threads_of("packing")
     resources:
-        mem_mb=1000,
-        runtime=15,
+        **resources_of("packing"),
+    benchmark:
+        benchmark_of("packing", 'model', 'seed'),
     log:
         f"{RESULTS}/logs/packing_{{model}}_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_packing.py"

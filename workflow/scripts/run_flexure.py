@@ -1,8 +1,11 @@
 """Snakemake wrapper: flexural test of one packed beam (science in dem.experiments.flexure.run_stage)."""
 import json
+import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+# this tree's packages (the code the rule declares as inputs), before any installed copy
+sys.path.insert(1, os.path.dirname(os.path.dirname(snakemake.scriptdir)))  # noqa: F821
 import _log  # noqa: E402
 
 from dem.experiments import flexure  # noqa: E402

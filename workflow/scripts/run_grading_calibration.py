@@ -1,8 +1,11 @@
 """Snakemake wrapper: calibration of the graded model on one grading's material specimens
 (dem.calibration.run_stage; transferred from the base grading's calibration when one is given)."""
+import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+# this tree's packages (the code the rule declares as inputs), before any installed copy
+sys.path.insert(1, os.path.dirname(os.path.dirname(snakemake.scriptdir)))  # noqa: F821
 import _log  # noqa: E402
 
 from dem import calibration  # noqa: E402

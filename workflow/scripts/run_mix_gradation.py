@@ -2,9 +2,12 @@
 
 Outputs fine, coarse, combined (stage files) and combined_png; params: fine_kg_m3, coarse_kg_m3.
 """
+import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+# this tree's packages (the code the rule declares as inputs), before any installed copy
+sys.path.insert(1, os.path.dirname(os.path.dirname(snakemake.scriptdir)))  # noqa: F821
 import _log  # noqa: E402
 
 import gradation  # noqa: E402

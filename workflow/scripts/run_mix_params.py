@@ -1,7 +1,10 @@
 """Snakemake wrapper: the calibrated CPM parameters scaled to one mix's targets (dem.mix.whatif)."""
+import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+# this tree's packages (the code the rule declares as inputs), before any installed copy
+sys.path.insert(1, os.path.dirname(os.path.dirname(snakemake.scriptdir)))  # noqa: F821
 import _log  # noqa: E402
 
 from dem.mix import whatif  # noqa: E402

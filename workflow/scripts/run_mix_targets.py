@@ -3,9 +3,12 @@
 params: mix, base (Mix field dicts), depth_mm, anchor, abrams_B.  The mix table itself is no input:
 its rows arrive as params, so changing one row reruns that mix only.
 """
+import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+# this tree's packages (the code the rule declares as inputs), before any installed copy
+sys.path.insert(1, os.path.dirname(os.path.dirname(snakemake.scriptdir)))  # noqa: F821
 import _log  # noqa: E402
 
 from dem.mix import whatif  # noqa: E402

@@ -1,8 +1,11 @@
 """Snakemake wrapper: flexure of a specimen's beam with the calibrated parameters (a prediction)."""
 import json
+import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+# this tree's packages (the code the rule declares as inputs), before any installed copy
+sys.path.insert(1, os.path.dirname(os.path.dirname(snakemake.scriptdir)))  # noqa: F821
 import _log  # noqa: E402
 
 from dem.experiments import flexure  # noqa: E402

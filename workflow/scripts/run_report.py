@@ -1,15 +1,17 @@
 """Snakemake wrapper: the run's self-contained HTML report (science in dem.report.html.build_report).
 
 Inputs (named, each a list; any may be empty): gradation, packing, flexure, calibration,
-predictions, fitted; audit (one file or empty); mix_sweep (the mix sweep's .h5 and .png, or
+predictions, fitted, benchmarks (Snakemake benchmark files of the DEM jobs); audit (one file or empty); mix_sweep (the mix sweep's .h5 and .png, or
 empty: no what-ifs); experiments (the experimental flexure table,
 optional: default data/seed/flexure_tests.csv beside the workflow).  Output: html; optional
-output ``figures`` (a folder for the generated figures as PNG).  Params: config (the run's config).
+output ``figures`` (a folder for the generated figures as PNG).  Params: config (the config values the report shows).
 """
 import os
 import sys
 
 sys.path.insert(0, snakemake.scriptdir)  # noqa: F821
+# this tree's packages (the code the rule declares as inputs), before any installed copy
+sys.path.insert(1, os.path.dirname(os.path.dirname(snakemake.scriptdir)))  # noqa: F821
 import _log  # noqa: E402
 
 from dem import report  # noqa: E402
@@ -37,6 +39,6 @@ out = report.build_report(
     predictions=_list("predictions"), fitted=_list("fitted"),
     experiments_csv=experiments[0], config=dict(cfg) if cfg is not None else None,
     figures_dir=str(figures) if figures else None,
-    mix_sweep=mix_sweep[0] if mix_sweep else None,
+    mix_sweep=mix_sweep[0] if mix_sweep else None, benchmarks=_list("benchmarks"),
 )
 log.info("report written to %s", out)

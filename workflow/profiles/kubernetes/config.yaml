@@ -16,41 +16,4 @@ default-storage-provider: s3
 rerun-triggers: [mtime, params, input, code]
 keep-incomplete: false
 printshellcmds: true
-default-resources:
-  mem_mb: 1000
-  runtime: 10
-set-threads:
-  calibration: 2
-  flexure: 2
-  prediction: 2
-  fitted_flexure: 2
-  mix_beam: 2
-  grading_calibration: 2   # graded mix model: one calibration per distinct grading
-  grading_packing: 1
-  packing: 1
-  specimen_packing: 1
-  diagnosis: 2             # with --simulator dem each candidate refit re-runs the beam
-  # stages that read DEM results (their code reaches the solver's modules); light
-  beam_fit: 1
-  leave_one_out: 1
-  mix_params: 1
-  mix_sweep: 1
-  mix_targets: 1
-  report: 1
-set-resources:
-  calibration: {mem_mb: 2000, runtime: 60}
-  flexure: {mem_mb: 2000, runtime: 30}
-  prediction: {mem_mb: 2000, runtime: 30}
-  fitted_flexure: {mem_mb: 2000, runtime: 30}
-  mix_beam: {mem_mb: 2000, runtime: 30}
-  grading_calibration: {mem_mb: 2000, runtime: 60}
-  grading_packing: {mem_mb: 1000, runtime: 15}
-  packing: {mem_mb: 1000, runtime: 15}
-  specimen_packing: {mem_mb: 1000, runtime: 15}
-  diagnosis: {mem_mb: 2000, runtime: 60}
-  beam_fit: {mem_mb: 1000, runtime: 15}
-  leave_one_out: {mem_mb: 1000, runtime: 15}
-  mix_params: {mem_mb: 1000, runtime: 15}
-  mix_sweep: {mem_mb: 1000, runtime: 15}
-  mix_targets: {mem_mb: 1000, runtime: 15}
-  report: {mem_mb: 1000, runtime: 15}
+# Threads, mem_mb and runtime of every rule come from workflow/resources.yaml (the rules read it).

@@ -1,0 +1,34 @@
+# Threads and resources of every rule, declared once: each rule reads its row through
+# threads_of()/resources_of() (workflow/rules/common.smk), the local run and every executor
+# (workflow/profiles/slurm, workflow/profiles/kubernetes) alike.  Threads are the numba threads of
+# a DEM solve (results are bit-identical for any count); mem_mb becomes SLURM's --mem and the pod's
+# memory request, runtime (minutes) SLURM's --time.
+# Measured on the default config (2-core machine): a 535 mm beam (6,534 spheres) 10 s, peak RSS
+# about 200 MiB (results/logs/flexure_uniform_seed1.log); 4x headroom for the memory, about 20x for
+# the time (first-call compilation, slower nodes); the calibration runs about 19 virtual tests.
+# The benchmark files results/benchmarks/{rule}/*.tsv (shown in the report) give the measured figures.
+
+# DEM solves and packings
+calibration:         {threads: 2, mem_mb: 2000, runtime: 60}
+flexure:             {threads: 2, mem_mb: 2000, runtime: 30}
+prediction:          {threads: 2, mem_mb: 2000, runtime: 30}
+fitted_flexure:      {threads: 2, mem_mb: 2000, runtime: 30}
+mix_beam:            {threads: 2, mem_mb: 2000, runtime: 30}
+grading_calibration: {threads: 2, mem_mb: 2000, runtime: 60}
+grading_packing:     {threads: 1, mem_mb: 1000, runtime: 15}
+packing:             {threads: 1, mem_mb: 1000, runtime: 15}
+specimen_packing:    {threads: 1, mem_mb: 1000, runtime: 15}
+diagnosis:           {threads: 2, mem_mb: 2000, runtime: 60}   # --simulator dem re-runs the beam per refit
+# stages that read stage files, sieve tables or records; light
+gradation:           {threads: 1, mem_mb: 1000, runtime: 15}
+gradation_combined:  {threads: 1, mem_mb: 1000, runtime: 15}
+audit:               {threads: 1, mem_mb: 1000, runtime: 15}
+beam_fit:            {threads: 1, mem_mb: 1000, runtime: 15}
+leave_one_out:       {threads: 1, mem_mb: 1000, runtime: 15}
+mix_gradation:       {threads: 1, mem_mb: 1000, runtime: 15}
+mix_gradings:        {threads: 1, mem_mb: 1000, runtime: 15}
+mix_targets:         {threads: 1, mem_mb: 1000, runtime: 15}
+mix_params:          {threads: 1, mem_mb: 1000, runtime: 15}
+mix_sweep:           {threads: 1, mem_mb: 1000, runtime: 15}
+diagnosis_summary:   {threads: 1, mem_mb: 1000, runtime: 15}
+report:              {threads: 1, mem_mb: 1000, runtime: 15}

@@ -108,16 +108,19 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     cfg = yaml.safe_load(SMOKE.read_text())
     cfg["diagnosis"]["budget"] = 21
     edited = tmp_path / "edited.yaml"
-    edited.write_text(yaml.safe_dump(cfg))
+    edited.write_text(yaml.safe_dump(cfg, sort_keys=False))  # Snakemake compares params in key order
     jobs = _dry_jobs(tmp_path, "--configfile", str(edited))
     assert "diagnosis" in jobs and "report" not in jobs, jobs
     # editing a module the packing rule's script imports (through dem.geometry.packing) reruns it
+    # (a content edit: Snakemake skips a newer input whose checksum it has recorded unchanged); the
+    # file's bytes and times are restored after the dry run
     cells = REPO / "dem" / "kernels" / "cells.py"
-    st = cells.stat()
+    st, original = cells.stat(), cells.read_bytes()
     try:
-        os.utime(cells, (st.st_atime, st.st_mtime + 3600))
+        cells.write_bytes(original + b"\n# an edit\n")
         jobs = _dry_jobs(tmp_path, "--configfile", str(SMOKE))
     finally:
+        cells.write_bytes(original)
         os.utime(cells, ns=(st.st_atime_ns, st.st_mtime_ns))
     assert "packing" in jobs and "flexure" in jobs and "audit" not in jobs, jobs
 

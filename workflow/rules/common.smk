@@ -6,7 +6,7 @@ BASE = workflow.basedir
 
 
 #: threads and resources of every rule, one table (workflow/resources.yaml)
-RESOURCES_YAML = os.path.join(BASE, "workflow", "resources.yaml")
+RESOURCES_YAML = os.path.normpath(os.path.join(str(workflow.current_basedir), "..", "resources.yaml"))  # beside rules/
 
 
 def _resource_table():

@@ -77,7 +77,7 @@ import numpy as np
 from dem.model import concrete
 
 __all__ = ["Mix", "MixTableError", "read_mixes", "mix_volume", "mix_targets_dict", "run_targets_stage",
-           "read_targets", "scaled_params", "run_params_stage", "read_params", "beam_stats", "sweep_rows",
+           "read_targets", "grading_groups_of_curves", "scaled_params", "run_params_stage", "read_params", "beam_stats", "sweep_rows",
            "run_sweep_stage", "read_sweep", "STAGE_TARGETS", "STAGE_PARAMS", "STAGE_SWEEP", "ANCHORS",
            "FC_RATIO_MODES", "REQUIRED_COLUMNS", "OPTIONAL_COLUMNS", "MODELS", "GRADING_TOL_PP",
            "combined_gradation", "resolved_sizes", "psd_difference_pp", "grading_groups"]
@@ -165,11 +165,17 @@ def read_mixes(path, root=None, check_files: bool = True) -> dict[str, Mix]:
     (cement 50–1200, water 50–400, aggregates 0–2500 kg/m³, air 0–20 %, specific gravities
     cement 2–3.5, aggregates 1.5–3.5); sieve tables that exist (``check_files``); at least one row.
     """
+    import stageio
+
     path = Path(path)
+    if not path.exists() and not path.is_symlink():
+        raise MixTableError(f"{path}: mix table not found")
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise MixTableError(f"{path}: mix table not found") from None
+        text = stageio.read_text(path, max_bytes=1 << 20, what="mix table (CSV)")
+    except stageio.YamlError as exc:
+        raise MixTableError(str(exc)) from None
+    if max((len(ln) for ln in text.splitlines()), default=0) > 10_000:
+        raise MixTableError(f"{path}: a line longer than 10000 characters: not a mix table")
     rows = list(csv.DictReader(io.StringIO(text)))
     header = next(csv.reader(io.StringIO(text)), [])
     header = [h.strip() for h in header]
@@ -278,9 +284,28 @@ def grading_groups(mixes: Mapping[str, Mix], base: str, dmin_mm: float = 4.75, s
     if base not in mixes:
         raise MixTableError(f"grading groups: base mix {base!r} is not a mix ({', '.join(mixes)})")
     specs = {n: resolved_sizes(m, dmin_mm, scale) for n, m in mixes.items()}
+    return _group(specs, base, tol_pp)
+
+
+def grading_groups_of_curves(curves: Mapping[str, tuple], base: str, dmin_mm: float = 4.75,
+                             scale: float = 1.0, tol_pp: float = GRADING_TOL_PP) -> dict[str, str]:
+    """:func:`grading_groups` from the mixes' combined gradations already computed:
+    ``curves = {mix: (sieve_mm, percent_passing)}`` (sieves descending, mm; percent 0-100), in
+    table order, e.g. read from the mixes' combined gradation stage files."""
+    from dem.geometry.sizes import graded_from_curve
+
+    if base not in curves:
+        raise MixTableError(f"grading groups: base mix {base!r} is not a mix ({', '.join(curves)})")
+    specs = {n: graded_from_curve(np.asarray(s, float), np.asarray(p, float), dmin_mm=dmin_mm, scale=scale,
+                                  sampling="mass-log", source=f"mix {n!r}")
+             for n, (s, p) in curves.items()}
+    return _group(specs, base, tol_pp)
+
+
+def _group(specs, base, tol_pp):
     reps = [base]
     out = {base: base}
-    for n in mixes:
+    for n in specs:
         if n == base:
             continue
         for r in reps:

@@ -19,6 +19,7 @@ grading_packing:     {threads: 1, mem_mb: 1000, runtime: 15}
 packing:             {threads: 1, mem_mb: 1000, runtime: 15}
 specimen_packing:    {threads: 1, mem_mb: 1000, runtime: 15}
 diagnosis:           {threads: 2, mem_mb: 2000, runtime: 60}   # --simulator dem re-runs the beam per refit
+predict:             {threads: 2, mem_mb: 4000, runtime: 120}  # GF calibration + the record's beam per seed
 # stages that read stage files, sieve tables or records; light
 gradation:           {threads: 1, mem_mb: 1000, runtime: 15}
 gradation_combined:  {threads: 1, mem_mb: 1000, runtime: 15}

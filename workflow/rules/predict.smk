@@ -15,12 +15,13 @@ PREDICT_RECORDS = repo_path(PREDICT.get("records_dir", "data/records"))
 
 
 def _states_particle_size(folder):
-    import yaml as _yaml
+    from stageio import load_yaml
 
     try:
-        with open(os.path.join(folder, "record.yaml")) as fh:
-            mat = (_yaml.safe_load(fh) or {}).get("material") or {}
-    except (OSError, _yaml.YAMLError, AttributeError):
+        from pathlib import Path
+
+        mat = (load_yaml(Path(folder) / "record.yaml") or {}).get("material") or {}
+    except (OSError, ValueError, AttributeError):
         return False
     return isinstance(mat, dict) and mat.get("max_aggregate_mm") is not None
 
@@ -54,11 +55,14 @@ rule predict:
         calibrate_on=lambda wc: [os.path.join(PREDICT_RECORDS, n)
                                  for n in (PREDICT.get("calibrate_on") or {}).get(wc.record, [])],
         seeds=int(PREDICT.get("seeds", 1)),
-    threads: 2
+    threads: threads_of("predict")
     resources:
-        mem_mb=4000,
-        runtime=120,
+        **resources_of("predict"),
+    benchmark:
+        benchmark_of("predict", "record"),
     log:
         f"{RESULTS}/logs/predict_{{record}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
     script:
         "../scripts/run_predict.py"

@@ -134,6 +134,22 @@ CYL_COLUMNS = ("x", "z", "radius", "vx", "vz", "spin", "kn", "kt", "mu")
 
 
 @numba.njit(cache=True)
+def _table_forces(pos, vel, angvel, radii, cand_ptr, cand_idx, cyl, shear, force, torque, dt, out):
+    """Every cylinder of the table in order, its contacts on its CSR slice of candidates added
+    into ``force``/``torque``; ``out`` (nc, 4) gets (Fx, Fz, Ty, n_contacts) on each cylinder."""
+    for c in range(cyl.shape[0]):
+        a = cand_ptr[c]
+        b = cand_ptr[c + 1]
+        fx, fz, ty, n = _cylinder_forces(pos, vel, angvel, radii, cand_idx[a:b], cyl[c, 0], cyl[c, 1], cyl[c, 2],
+                                         cyl[c, 3], cyl[c, 4], cyl[c, 5], cyl[c, 6], cyl[c, 7], cyl[c, 8], dt,
+                                         shear[a:b], force, torque)
+        out[c, 0] = fx
+        out[c, 1] = fz
+        out[c, 2] = ty
+        out[c, 3] = n
+
+
+@numba.njit(cache=True)
 def _all_cylinders(pos, vel, angvel, radii, cand_ptr, cand_idx, cyl, shear, force, torque, dt, out):
     """All cylinders in one call: zero ``force``/``torque`` and add every cylinder's contacts.
 
@@ -145,16 +161,7 @@ def _all_cylinders(pos, vel, angvel, radii, cand_ptr, cand_idx, cyl, shear, forc
     """
     force[:, :] = 0.0
     torque[:, :] = 0.0
-    for c in range(cyl.shape[0]):
-        a = cand_ptr[c]
-        b = cand_ptr[c + 1]
-        fx, fz, ty, n = _cylinder_forces(pos, vel, angvel, radii, cand_idx[a:b], cyl[c, 0], cyl[c, 1], cyl[c, 2],
-                                         cyl[c, 3], cyl[c, 4], cyl[c, 5], cyl[c, 6], cyl[c, 7], cyl[c, 8], dt,
-                                         shear[a:b], force, torque)
-        out[c, 0] = fx
-        out[c, 1] = fz
-        out[c, 2] = ty
-        out[c, 3] = n
+    _table_forces(pos, vel, angvel, radii, cand_ptr, cand_idx, cyl, shear, force, torque, dt, out)
 
 
 #: cylinder kinds for :func:`_step_cylinders` (bit flags): the axis is fixed or moves at a
@@ -192,16 +199,7 @@ def _step_cylinders(pos, vel, angvel, radii, cand_ptr, cand_idx, cyl, kind, iner
         for q in range(3):
             force[i, q] = 0.0
             torque[i, q] = 0.0
-    for c in range(cyl.shape[0]):
-        a = cand_ptr[c]
-        b = cand_ptr[c + 1]
-        fx, fz, ty, n = _cylinder_forces(pos, vel, angvel, radii, cand_idx[a:b], cyl[c, 0], cyl[c, 1], cyl[c, 2],
-                                         cyl[c, 3], cyl[c, 4], cyl[c, 5], cyl[c, 6], cyl[c, 7], cyl[c, 8], dt,
-                                         shear[a:b], force, torque)
-        out[c, 0] = fx
-        out[c, 1] = fz
-        out[c, 2] = ty
-        out[c, 3] = n
+    _table_forces(pos, vel, angvel, radii, cand_ptr, cand_idx, cyl, shear, force, torque, dt, out)
     v = np.interp(t, prog_t, prog_v) if prog_t.shape[0] > 0 else 0.0
     for c in range(cyl.shape[0]):
         if kind[c] & CYL_LOCKED_BIT:

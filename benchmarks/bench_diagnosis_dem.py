@@ -29,7 +29,6 @@ _sys.path.insert(0, str(_pathlib.Path(__file__).resolve().parents[1]))  # the re
 
 import argparse
 import json
-import math
 import sys
 import tempfile
 import time
@@ -42,6 +41,8 @@ from dem.diagnosis.core import diagnose
 from dem.diagnosis.dem_simulator import DemSimulator
 from dem.diagnosis.hinge import HingeSimulator, elastic_compliance
 from dem.diagnosis.simulator import SimInput, measure
+
+from benchmarks.synth import LabChain, lab_measurement
 from benchmarks.synth import effect_size
 from dem.lab.records import write_record
 
@@ -56,35 +57,19 @@ RANGES = {
     "softening": {"GF_factor": (2.5, 3.5)},
 }
 SCATTER_CORR_M = 0.01
+#: this benchmark's lab (benchmarks.synth.lab_measurement): it stops at 10 % of the peak or twice
+#: the peak's crosshead; a smaller toe and gap and less noise than the synthetic records' lab
+LAB_DEM = LabChain(stop_load=0.1, stop_disp=2.0, toe_mm=(0.002, 0.006), gap_mm=(0.001, 0.003), samples=(400, 700),
+                   switch_at=(0.3, 0.7), switch_factor=(0.5, 2.0), white=(0.003, 0.008), ar1=(0.003, 0.008),
+                   offset=0.0, crosshead_noise_m=0.05e-6, deflection_noise_m=0.1e-6)
 
 
 def lab_record(folder, raw, inp: SimInput, C_lab: float, rng, rid: str, reported: dict):
     """Measure a DEM curve like a lab and write the record (see the module docstring)."""
     cur = measure(raw, inp.rate_m_per_s, C_lab)
-    P, x, dfl = cur.load_N, cur.crosshead_m, cur.deflection_m
-    pk = float(P.max())
-    ipk = int(np.argmax(P))
-    post = np.nonzero((P[ipk:] < 0.1 * pk) | (x[ipk:] > 2.0 * x[ipk]))[0]
-    end = ipk + (int(post[0]) if post.size else len(P) - 1 - ipk)
-    toe, gap = rng.uniform(0.002, 0.006) * 1e-3, rng.uniform(0.001, 0.003) * 1e-3
-    T = (x[end] + toe + gap) / inp.rate_m_per_s
-    n = int(rng.integers(400, 700))
-    dt = rng.exponential(1.0, n) * np.where(np.arange(n) < int(rng.uniform(0.3, 0.7) * n), 1.0, rng.uniform(0.5, 2.0))
-    t = np.cumsum(dt)
-    t = t / t[-1] * T
-    xc = t * inp.rate_m_per_s
-    seat = np.maximum.accumulate(x + toe * (1.0 - np.exp(-np.maximum(P, 0.0) / (0.05 * pk))) + gap)
-    xx = np.concatenate([[0.0], seat])
-    load = np.interp(xc, xx, np.concatenate([[0.0], P]))
-    defl = np.interp(xc, xx, np.concatenate([[0.0], dfl]))
-    ar = np.zeros(n)
-    e = rng.standard_normal(n)
-    for i in range(1, n):
-        ar[i] = 0.9 * ar[i - 1] + math.sqrt(1 - 0.81) * e[i]
-    load = load + rng.uniform(0.003, 0.008) * pk * rng.standard_normal(n) + rng.uniform(0.003, 0.008) * pk * ar
-    xc_meas = xc + rng.normal(0.0, 0.05e-6, n)
-    defl = defl + rng.normal(0.0, 0.1e-6, n)
-    hcr = float(np.interp(x[end], cur.crosshead_m, cur.crack_height_m))
+    t, load, xc_meas, defl, x_end = lab_measurement(cur.crosshead_m, cur.load_N, cur.deflection_m,
+                                                    inp.rate_m_per_s, rng, LAB_DEM)
+    hcr = float(np.interp(x_end, cur.crosshead_m, cur.crack_height_m))
     cracks = {"x_mm": [float(np.clip(1e3 * raw.crack_x_m + rng.normal(0.0, 2.0), -0.5e3 * inp.length_m,
                                      0.5e3 * inp.length_m))],
               "height_mm": [float(np.clip(1e3 * hcr + rng.normal(0.0, 2.0), 0.0, 1e3 * inp.depth_m))]}

@@ -18,6 +18,7 @@ import sys
 import numpy as np
 
 from dem.experiments import material_tests
+from dem.experiments.analysis import prepeak_slope
 from dem.model.cpm import CpmParams
 from dem.experiments.glued_beam import read_spheres
 
@@ -43,7 +44,7 @@ for mode in ("tension", "compression"):
     ye, ys = np.abs(yc[:, 0]), np.abs(yc[:, 1])
     r = material_tests.uniaxial_test(pos, rad, CpmParams(), mode, platens=(feat["negIds"], feat["posIds"]), area=feat["area"],
                          gauge_length=feat["originalLength"], rate=0.05 if mode == "tension" else 0.5)
-    yE = material_tests.fit_slope(ye, ys)
+    yE = prepeak_slope(ye, ys)
     row = dict(n_spheres=int(len(rad)), yade_E_GPa=yE / 1e9, yade_E_script_GPa=feat["result"]["E_GPa"],
                yade_peak_MPa=float(ys.max()) / 1e6, yade_steps=feat["result"]["steps"], yade_wall_s=feat["result"]["run_s"],
                yade_n_bonds=feat["n_bonds"], ours_E_GPa=r.E / 1e9, ours_peak_MPa=r.peak_stress / 1e6,

@@ -64,6 +64,72 @@ class Batch:
     rng: np.random.Generator = field(repr=False)
 
 
+@dataclass(frozen=True)
+class LabChain:
+    """How a benchmark's lab measures a mechanical curve (:func:`lab_measurement`): where it stops
+    (load below ``stop_load`` x peak, or crosshead beyond ``stop_disp`` x the peak's), its seating
+    toe and pre-contact gap [m], samples, a logger-rate switch, white and AR(1) load noise and a
+    load offset (fractions of the peak), crosshead and deflection noise [m]."""
+
+    stop_load: float
+    stop_disp: float
+    toe_mm: tuple
+    gap_mm: tuple
+    samples: tuple
+    switch_at: tuple
+    switch_factor: tuple
+    white: tuple
+    ar1: tuple
+    offset: float
+    crosshead_noise_m: float
+    deflection_noise_m: float
+
+
+#: the lab of the synthetic (hinge-made) records
+LAB_SYNTH = LabChain(stop_load=0.05, stop_disp=1.6, toe_mm=(0.01, 0.04), gap_mm=(0.003, 0.01),
+                     samples=(400, 900), switch_at=(0.2, 0.8), switch_factor=(0.4, 2.5), white=(0.003, 0.01),
+                     ar1=(0.003, 0.01), offset=0.002, crosshead_noise_m=0.2e-6, deflection_noise_m=0.5e-6)
+#: AR(1) coefficient of the correlated load noise
+AR1_RHO = 0.9
+
+
+def lab_measurement(x, P, defl_m, rate_m_per_s: float, rng, lab: LabChain):
+    """Measure a mechanical curve (crosshead ``x`` [m], load ``P`` [N], deflection [m]) like a lab:
+    it stops after the peak where ``lab`` says, the crosshead runs at ``rate_m_per_s`` through a
+    pre-contact gap and a seating toe toe·(1 − exp(−P/(0.05·peak))), the logger samples unevenly
+    (exponential intervals whose mean switches once), and load, crosshead and deflection get their
+    noise.  Returns (time [s], load [N], crosshead [m], deflection [m], the crosshead where it stopped)."""
+    pk = float(P.max())
+    ipk = int(np.argmax(P))
+    post = np.nonzero((P[ipk:] < lab.stop_load * pk) | (x[ipk:] > lab.stop_disp * x[ipk]))[0]
+    end = ipk + (int(post[0]) if post.size else len(P) - 1 - ipk)
+    x_end = x[end]
+    toe = rng.uniform(*lab.toe_mm) * 1e-3
+    gap = rng.uniform(*lab.gap_mm) * 1e-3
+    T = (x_end + toe + gap) / rate_m_per_s
+    n = int(rng.integers(*lab.samples))
+    dt = rng.exponential(1.0, n) * np.where(np.arange(n) < int(rng.uniform(*lab.switch_at) * n), 1.0,
+                                            rng.uniform(*lab.switch_factor))
+    t = np.cumsum(dt)
+    t = t / t[-1] * T
+    xc = t * rate_m_per_s  # crosshead, monotone
+    # crosshead = gap + x_mech(P) + toe·(1 − exp(−P/Ps)): invert on the model curve
+    Ps = 0.05 * pk
+    xm_seat = np.maximum.accumulate(x + toe * (1.0 - np.exp(-P / Ps)) + gap)
+    xx = np.concatenate([[0.0], xm_seat])
+    load = np.interp(xc, xx, np.concatenate([[0.0], P]))
+    defl = np.interp(xc, xx, np.concatenate([[0.0], defl_m]))
+    sw, sc = rng.uniform(*lab.white) * pk, rng.uniform(*lab.ar1) * pk
+    ar = np.zeros(n)
+    e = rng.standard_normal(n)
+    for i in range(1, n):
+        ar[i] = AR1_RHO * ar[i - 1] + math.sqrt(1 - AR1_RHO * AR1_RHO) * e[i]
+    load = load + sw * rng.standard_normal(n) + sc * ar + rng.uniform(-lab.offset, lab.offset) * pk
+    xc_meas = xc + rng.normal(0.0, lab.crosshead_noise_m, n)
+    defl = defl + rng.normal(0.0, lab.deflection_noise_m, n)
+    return t, load, xc_meas, defl, x_end
+
+
 def make_batch(seed: int) -> Batch:
     rng = np.random.default_rng(seed)
     fc = rng.uniform(25.0, 40.0)
@@ -207,39 +273,8 @@ def generate(folder, batch: Batch, effect: str | None, geometry: str = "seed", s
     grow = u["prepeak_beta"] * pk * (Prun / pk) ** 4
     x = cur.crosshead_m + grow * lp
     defl_m = cur.deflection_m + grow * mid
-    # ---- the lab's measurement: seating toe, gap, noise, uneven sampling, stop at 10 % post-peak
-    ipk = int(np.argmax(P))
-    # the lab stops at 5 % of the peak or at 1.6 x the peak displacement, whichever comes first
-    post = np.nonzero((P[ipk:] < 0.05 * pk) | (x[ipk:] > 1.6 * x[ipk]))[0]
-    end = ipk + (int(post[0]) if post.size else len(P) - 1 - ipk)
-    x_end = x[end]
-    toe = rng.uniform(0.01, 0.04) * 1e-3
-    gap = rng.uniform(0.003, 0.01) * 1e-3
-    T = (x_end + toe + gap) / inp.rate_m_per_s
-    n = int(rng.integers(400, 900))
-    # uneven sampling: exponential intervals, the mean interval changes once (a logger's rate switch)
-    dt = rng.exponential(1.0, n) * np.where(np.arange(n) < int(rng.uniform(0.2, 0.8) * n), 1.0,
-                                            rng.uniform(0.4, 2.5))
-    t = np.cumsum(dt)
-    t = t / t[-1] * T
-    xc = t * inp.rate_m_per_s  # crosshead, monotone
-    # crosshead = gap + x_mech(P) + toe·(1 − exp(−P/Ps)): invert on the model curve
-    Ps = 0.05 * pk
-    xm_seat = x + toe * (1.0 - np.exp(-P / Ps)) + gap
-    xm_seat = np.maximum.accumulate(xm_seat)
-    xx = np.concatenate([[0.0], xm_seat])
-    PP = np.concatenate([[0.0], P])
-    load = np.interp(xc, xx, PP)
-    defl = np.interp(xc, xx, np.concatenate([[0.0], defl_m]))
-    sw, sc = rng.uniform(0.003, 0.01) * pk, rng.uniform(0.003, 0.01) * pk
-    ar = np.zeros(n)
-    e = rng.standard_normal(n)
-    rho = 0.9
-    for i in range(1, n):
-        ar[i] = rho * ar[i - 1] + math.sqrt(1 - rho * rho) * e[i]
-    load = load + sw * rng.standard_normal(n) + sc * ar + rng.uniform(-0.002, 0.002) * pk
-    xc_meas = xc + rng.normal(0.0, 0.2e-6, n)
-    defl = defl + rng.normal(0.0, 0.5e-6, n)
+    # ---- the lab's measurement: seating toe, gap, noise, uneven sampling, stop after the peak
+    t, load, xc_meas, defl, x_end = lab_measurement(x, P, defl_m, inp.rate_m_per_s, rng, LAB_SYNTH)
     hcr = float(np.interp(x_end, cur.crosshead_m, cur.crack_height_m))
     cracks = {"x_mm": [1e3 * raw.crack_x_m + rng.normal(0.0, 3.0)],
               "height_mm": [float(np.clip(1e3 * hcr + rng.normal(0, 3.0), 0.0, d))]}

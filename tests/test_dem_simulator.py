@@ -11,7 +11,7 @@ from dem.diagnosis.dem_simulator import (DemSimulator, DemSimulatorError, _k_of_
                                          cpm_params_for, gaussian_random_field, load_calibration)
 from dem.diagnosis.hinge import elastic_compliance, rate_factors
 from dem.diagnosis.simulator import Simulator, SimInput
-from dem.experiments.glued_beam import elastic_slope
+from dem.experiments.analysis import prepeak_slope
 
 MAT = {"E_Pa": 30e9, "nu": 0.2, "ft_Pa": 2.86e6, "GF_N_per_m": 130.0, "density_kg_m3": 2400.0}
 # a 200 x 50 x 50 mm beam, 150 mm span, 50 mm load span (third points)
@@ -48,8 +48,8 @@ def test_elastic_stiffness_matches_timoshenko():
     s = DemSimulator(radius_mm=4.0, threads=1)
     c = s.simulate(INP)
     lp, mid = elastic_compliance(INP)
-    k_net = elastic_slope(c.deflection_m, c.load_N, 0.1, 0.4)
-    k_lp = elastic_slope(c.crosshead_m, c.load_N, 0.1, 0.4)
+    k_net = prepeak_slope(c.deflection_m, c.load_N, 0.1, 0.4)
+    k_lp = prepeak_slope(c.crosshead_m, c.load_N, 0.1, 0.4)
     assert k_net * mid == pytest.approx(1.0, abs=0.12)
     assert k_lp * lp == pytest.approx(1.0, abs=0.12)
     assert c.valid and c.info["failure_mode"] == "flexural"
@@ -98,8 +98,8 @@ def test_roller_friction_raises_the_peak(sim10, plain10):
 
 def test_surface_damage_softens_the_beam(sim10, plain10):
     c = sim10.simulate(INP.with_effect("surface_damage", {"thickness_m": 0.012, "damage": 0.6}))
-    k0 = elastic_slope(plain10.deflection_m, plain10.load_N, 0.1, 0.4)
-    k1 = elastic_slope(c.deflection_m, c.load_N, 0.1, 0.4)
+    k0 = prepeak_slope(plain10.deflection_m, plain10.load_N, 0.1, 0.4)
+    k1 = prepeak_slope(c.deflection_m, c.load_N, 0.1, 0.4)
     assert c.info["damaged_bonds"] > 0
     assert k1 < 0.97 * k0
     assert c.peak_load_N < plain10.peak_load_N

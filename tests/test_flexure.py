@@ -135,7 +135,7 @@ def test_elastic_stiffness_matches_timoshenko_beam_theory(beam, result):
     k = 10(1 + nu)/(12 + 11 nu) (Cowper, rectangle).  Measured 2 % apart (seed 3); tolerance 10 %,
     for a beam only six spheres deep and a prism of a different packing."""
     from dem.experiments import material_tests
-    from dem.experiments.glued_beam import elastic_slope
+    from dem.experiments.analysis import prepeak_slope
 
     pr = material_tests.specimen("compression", {"diameter_mm": 10.0}, 3, dims=(0.06, 0.06, 0.12))
     el = material_tests.uniaxial_test(pr.positions, pr.radii, CpmParams(), test="elastic")
@@ -145,7 +145,7 @@ def test_elastic_stiffness_matches_timoshenko_beam_theory(beam, result):
     inertia, area = b * d ** 3 / 12, b * d
     G, k = E / (2 * (1 + nu)), 10 * (1 + nu) / (12 + 11 * nu)
     compliance = a * (3 * L ** 2 - 4 * a ** 2) / (48 * E * inertia) + a / (2 * k * G * area)
-    measured = elastic_slope(result.curve["deflection_m"], result.curve["load_N"], 0.1, 0.4)
+    measured = prepeak_slope(result.curve["deflection_m"], result.curve["load_N"], 0.1, 0.4)
     assert measured * compliance == pytest.approx(1.0, rel=0.10)
 
 

@@ -149,19 +149,19 @@ def run(vs_yade: bool = False, threads: int | None = None, scaling: bool = False
         recorded_yade_peak_load_N=RECORDED_YADE["peak_load_N"],
         ratio_vs_recorded_yade=RECORDED_YADE["run_s"] / ours["wall_s"],
     )
-    from dem.experiments.glued_beam import elastic_slope
+    from dem.experiments.analysis import prepeak_slope
     rec = recorded_yade_curve()
     if rec is not None:
-        out["recorded_yade_slope_head_N_per_m"] = elastic_slope(rec["head_m"], rec["load_N"])
-        out["recorded_yade_slope_deflection_N_per_m"] = elastic_slope(rec["deflection_m"], rec["load_N"])
+        out["recorded_yade_slope_head_N_per_m"] = prepeak_slope(rec["head_m"], rec["load_N"])
+        out["recorded_yade_slope_deflection_N_per_m"] = prepeak_slope(rec["deflection_m"], rec["load_N"])
     if vs_yade:
         y = yade_beam(threads=1)
         if y is not None:
             out.update(yade_wall_s=y["run_s"], yade_process_wall_s=y["process_wall_s"],
                        yade_peak_load_N=y["peak_load_N"], yade_steps=y["steps"],
                        ratio_vs_yade=y["run_s"] / ours["wall_s"],
-                       yade_slope_head_N_per_m=elastic_slope(y["curve"]["head_m"], y["curve"]["load_N"]),
-                       yade_slope_deflection_N_per_m=elastic_slope(y["curve"]["deflection_m"], y["curve"]["load_N"]))
+                       yade_slope_head_N_per_m=prepeak_slope(y["curve"]["head_m"], y["curve"]["load_N"]),
+                       yade_slope_deflection_N_per_m=prepeak_slope(y["curve"]["deflection_m"], y["curve"]["load_N"]))
         else:
             out["yade_note"] = "yade not on PATH"
     if scaling:

@@ -327,3 +327,25 @@ def load_at(deflection_m, load_N, at_m: float) -> float:
         return float(P[0])
     f = (at_m - d[i - 1]) / (d[i] - d[i - 1]) if d[i] > d[i - 1] else 1.0
     return float(P[i - 1] + f * (P[i] - P[i - 1]))
+
+
+def prepeak_window(y, lo: float = 0.1, hi: float = 0.4) -> np.ndarray:
+    """(n,) bool: the points up to the peak of ``y`` with lo·peak < y < hi·peak (peak = max y)."""
+    y = np.asarray(y, float)
+    ip = int(np.argmax(y)) if y.size else 0
+    P = y[ip] if y.size else 0.0
+    m = np.zeros(y.size, bool)
+    m[: ip + 1] = (y[: ip + 1] > lo * P) & (y[: ip + 1] < hi * P)
+    return m
+
+
+def prepeak_slope(x, y, lo: float = 0.1, hi: float = 0.4) -> float:
+    """Least-squares slope of y(x) over :func:`prepeak_window` (the elastic slope of a test curve:
+    N/m for a load against a displacement, Pa for a stress against a strain).  NaN when fewer than
+    2 points fall in the window."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    m = prepeak_window(y, lo, hi)
+    if m.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(x[m], y[m], 1)[0])

@@ -14,7 +14,7 @@ Same packing, material, boundary condition and measurement as the YADE peer scri
 * stop when head > 0.6 mm, or head > 0.02 mm and head > 1.5 × head at peak and load < 0.3 × peak.
 
 Public API: :func:`read_spheres`, :class:`BeamSetup`, :func:`run_glued_beam`,
-:func:`elastic_slope`.
+:func:`dem.experiments.analysis.prepeak_slope`.
 """
 from __future__ import annotations
 
@@ -24,10 +24,11 @@ from dataclasses import dataclass, asdict
 import numpy as np
 
 from dem.model.boundary import PrescribedGroup, ramp
+from dem.experiments.analysis import prepeak_slope
 from dem.model.cpm import CpmParams
 from dem.model.simulation import Simulation
 
-__all__ = ["read_spheres", "BeamSetup", "run_glued_beam", "elastic_slope", "BeamInputError"]
+__all__ = ["read_spheres", "BeamSetup", "run_glued_beam", "BeamInputError"]
 
 
 class BeamInputError(ValueError):
@@ -67,18 +68,6 @@ def _layer(pos, rad, x, top, zone_w):
     from dem.experiments.flexure import glued_layer
 
     return glued_layer(pos, rad, x, top, zone_w)
-
-
-def elastic_slope(x, load, lo=0.1, hi=0.4):
-    """Least-squares slope of load vs x over the pre-peak points with lo·P < load < hi·P [N/m]."""
-    x = np.asarray(x, float)
-    load = np.asarray(load, float)
-    ip = int(np.argmax(load))
-    P = load[ip]
-    m = (load[: ip + 1] > lo * P) & (load[: ip + 1] < hi * P)
-    if m.sum() < 2:
-        return float("nan")
-    return float(np.polyfit(x[: ip + 1][m], load[: ip + 1][m], 1)[0])
 
 
 def run_glued_beam(positions, radii, params: CpmParams | None = None, setup: BeamSetup | None = None,
@@ -150,8 +139,8 @@ def run_glued_beam(positions, radii, params: CpmParams | None = None, setup: Bea
         curve=curve, peak_load_N=float(a[ip, 3]), head_at_peak_m=float(a[ip, 1]),
         deflection_at_peak_m=float(a[ip, 2]),
         flexural_strength_MPa=float(a[ip, 3] * st.span / (st.width * st.depth ** 2) / 1e6),
-        slope_head_N_per_m=elastic_slope(a[:, 1], a[:, 3]),
-        slope_deflection_N_per_m=elastic_slope(a[:, 2], a[:, 3]),
+        slope_head_N_per_m=prepeak_slope(a[:, 1], a[:, 3]),
+        slope_deflection_N_per_m=prepeak_slope(a[:, 2], a[:, 3]),
         steps=steps, dt=sim.dt, wall_s=wall, setup_s=setup_s, n_spheres=sim.n, n_bonds=sim.n_bonds,
         n_load=int(lod.size), n_support=int(sup.size), bond_steps_per_s=sim.n_bonds * steps / wall,
         damage=dict(contact_point=bs["contact_point"][dmg], omega=bs["omega"][dmg],

@@ -45,7 +45,7 @@ change: the scaling laws of the calibration (stresses ∝ young·ε0 at fixed si
 ktkn, tanφ, relDuctility) then hold exactly, not only quasi-statically.
 
 Public API: :class:`UniaxialResult`, :class:`SplitResult`, :func:`default_rate`,
-:func:`uniaxial_test`, :func:`splitting_test`, :func:`specimen`, :func:`fit_slope`,
+:func:`uniaxial_test`, :func:`splitting_test`, :func:`specimen`,
 :func:`write_result`, :func:`read_result`, :func:`run_stage`, :class:`MaterialTestError`.
 """
 from __future__ import annotations
@@ -58,11 +58,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from dem.model.boundary import PrescribedGroup
+from dem.experiments.analysis import prepeak_slope, prepeak_window
 from dem.model.cpm import CpmParams
 from dem.model.simulation import Simulation
 
 __all__ = ["MaterialTestError", "UniaxialResult", "SplitResult", "default_rate", "uniaxial_test",
-           "splitting_test", "specimen", "fit_slope", "write_result", "read_result", "run_stage",
+           "splitting_test", "specimen", "write_result", "read_result", "run_stage",
            "split_strength", "STAGE", "TESTS"]
 
 STAGE = "material_test"
@@ -91,30 +92,6 @@ def split_strength(peak_load, diameter, length):
     if not (diameter > 0 and length > 0):
         raise MaterialTestError("split_strength: diameter and length must be > 0")
     return 2.0 * float(peak_load) / (math.pi * float(diameter) * float(length))
-
-
-def fit_slope(x, y, lo=0.1, hi=0.4):
-    """Least-squares slope of y(x) over the pre-peak points with lo·peak < y < hi·peak
-    (peak = max y).  NaN when fewer than 2 points fall in the window."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    if y.size < 2:
-        return float("nan")
-    ip = int(np.argmax(y))
-    P = y[ip]
-    m = (y[: ip + 1] > lo * P) & (y[: ip + 1] < hi * P)
-    if m.sum() < 2:
-        return float("nan")
-    return float(np.polyfit(x[: ip + 1][m], y[: ip + 1][m], 1)[0])
-
-
-def _window(y, lo, hi):
-    y = np.asarray(y, float)
-    ip = int(np.argmax(y)) if y.size else 0
-    P = y[ip] if y.size else 0.0
-    m = np.zeros(y.size, bool)
-    m[: ip + 1] = (y[: ip + 1] > lo * P) & (y[: ip + 1] < hi * P)
-    return m
 
 
 @dataclass
@@ -425,15 +402,15 @@ class _UniaxialRecorder:
 
 def _elastic_constants(test, strain, stress, latr, gst):
     """(E [Pa], ν) of a uniaxial curve: the elastic test fits the part above 30 % of its end
-    strain; a test to failure fits E by :func:`fit_slope` and ν over 10–40 % of the peak stress."""
+    strain; a test to failure fits E by :func:`dem.experiments.analysis.prepeak_slope` and ν over 10–40 % of the peak stress."""
     if test == "elastic":
         m = strain > 0.3 * strain.max()
         E = float(np.polyfit(strain[m], stress[m], 1)[0]) if m.sum() >= 2 else float("nan")
         ok = m & np.isfinite(gst) & np.isfinite(latr)
         nu = float(-np.polyfit(gst[ok], latr[ok], 1)[0]) if ok.sum() >= 2 else float("nan")
     else:
-        E = fit_slope(strain, stress)
-        m = _window(stress, 0.1, 0.4) & np.isfinite(gst) & np.isfinite(latr)
+        E = prepeak_slope(strain, stress)
+        m = prepeak_window(stress, 0.1, 0.4) & np.isfinite(gst) & np.isfinite(latr)
         nu = float(-np.polyfit(gst[m], latr[m], 1)[0]) if m.sum() >= 2 else float("nan")
     return E, nu
 

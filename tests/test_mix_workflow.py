@@ -20,6 +20,9 @@ SMOKE = REPO / ".test" / "config" / "config.yaml"
 SWEEP = "results/mixes/sweep.csv"
 
 
+GRADINGS = "results/mixes/gradings.json"
+
+
 def _api(workdir: Path, configfile: Path, targets, dryrun: bool) -> list[str]:
     """Run (or dry-run) the workflow for ``targets``; return the output files of the jobs that ran
     (would run), relative to ``workdir``."""
@@ -177,12 +180,19 @@ def test_graded_model_reruns_only_what_a_change_affects(warm_graded):
     wd, cfile, table = warm_graded
     before = set(_api(wd, cfile, [SWEEP], dryrun=True))
     original = table.read_text()
+
+    def changed():
+        # the gradings are a checkpoint: what lies below it is known once it has run, so run the
+        # stages up to it (cheap: sieve analyses and the grouping), then dry-run the sweep
+        ran = _api(wd, cfile, [GRADINGS], dryrun=False)
+        return [f for f in ran + _api(wd, cfile, [SWEEP], dryrun=True) if f not in before]
+
     try:
         _set_water(table, "wc040", 190.0)  # w/c only: the grading's packing and calibration are reused
-        wc = [f for f in _api(wd, cfile, [SWEEP], dryrun=True) if f not in before]
+        wc = changed()
         table.write_text(original)
         _set_field(table, "coarse19", "coarse_kg_m3", "1650")  # the 19 mm grading's proportions
-        gr = [f for f in _api(wd, cfile, [SWEEP], dryrun=True) if f not in before]
+        gr = changed()
     finally:
         table.write_text(original)
     assert "results/mix~wc040/beam_seed1.h5" in wc

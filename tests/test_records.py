@@ -192,9 +192,14 @@ def test_shipped_example_records_load():
     root = Path(__file__).resolve().parents[1] / "data" / "records"
     folders = [p for p in root.iterdir() if (p / "record.yaml").exists()]
     assert folders
+    real = {"hoover_b93"}  # real lab data (Hoover et al. 2013), its source in the folder
+    assert real <= {f.name for f in folders}
     for f in folders:
         r = rec.load_record(f)
-        assert "SYNTHETIC" in (r.notes or ""), f  # example records are labelled as such
+        if f.name in real:
+            assert "SYNTHETIC" not in (r.notes or "") and (f / "SOURCE.md").exists(), f
+        else:
+            assert "SYNTHETIC" in (r.notes or ""), f  # the made-up example records are labelled as such
 
 
 def test_crack_outside_beam(good):

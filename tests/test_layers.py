@@ -128,13 +128,12 @@ def test_no_import_cycle_between_modules():
     assert real == []
 
 
-def test_the_check_catches_a_higher_import(tmp_path, monkeypatch):
+def test_the_check_catches_a_higher_import():
     """The layer check is able to fail: a kernel that imports an experiment is reported."""
     global MODULES
     bad = ROOT / "kernels" / "_layer_probe.py"
     bad.write_text("from dem.experiments import flexure\nfrom dem.model.cpm import _f64\n")
     try:
-        monkeypatch.setattr(__import__(__name__), "MODULES", sorted(ROOT.rglob("*.py")), raising=False)
         MODULES = sorted(ROOT.rglob("*.py"))
         v = _violations()
     finally:

@@ -15,8 +15,13 @@ Every file under DIR/results is compared; both runs must have the same set of fi
       HDF5 stage file: it hashes that file's time stamp and wall time.  The input paths and the
       hashes of every other input (code, data tables) are compared.
 * The HTML report (.html): byte for byte once these are masked: ISO date-times (the report's
-  and each stage file's write time), the sha256 shown beside an .h5 file (as above), every
-  cell of a table column whose header names a wall time, and the "wall time N s" phrase.
+  and each stage file's write time), the sha256 shown beside an .h5 file (as above) or a .json
+  result (it holds its run's wall times; the JSON itself is compared less those), every
+  cell of a table column whose header names a wall time or a peak memory (RSS), and the
+  "wall time N s" and "N s of wall time" phrases.
+* JSON (.json): the parsed objects, less the timing keys (as above) at any depth.
+* Snakemake's ``benchmark:`` tables (results/benchmarks/**): measurements of the run itself (wall
+  time, memory, I/O): only their header lines are compared, so both runs measured the same columns.
 * Everything else (CSV, Markdown, PNG, VTU/PVD ...) byte for byte, except results/logs/**: the
   rules' log files, a time stamp on every line and wall-clock times (not compared at all).
 
@@ -34,13 +39,17 @@ import numpy as np
 
 #: HDF5 attributes that are a write time stamp
 TIME_ATTRS = {"created_utc"}
-#: attribute names, and keys of a JSON record, that are wall-clock measurements
+#: attribute names, and keys of a JSON record, that are wall-clock measurements (and any key
+#: ending in ``_wall_s``, such as a list of per-run wall times)
 TIMING_KEYS = {"wall_s", "seconds"}
 #: folders (relative to the working directory) of log files: time stamps and wall times throughout
 LOG_DIRS = ("results/logs/",)
+#: folders of Snakemake benchmark tables: measurements of the run, compared by header line only
+BENCH_DIRS = ("results/benchmarks/",)
 _ISO_TIME = re.compile(rb"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d(?:\.\d+)?(?:[+-]\d\d:\d\d|Z)?")
-_H5_SHA = re.compile(rb"(\.h5</td>(?:<td>[^<]*</td>)*?<td>)[0-9a-f]{64}(?=</td>)")
+_H5_SHA = re.compile(rb"(\.(?:h5|json)</td>(?:<td>[^<]*</td>)*?<td>)[0-9a-f]{64}(?=</td>)")
 _WALL_PHRASE = re.compile(rb"wall time [0-9.]+ s")
+_WALL_TOTAL = re.compile(rb"[0-9][0-9.,]* s of wall time")
 _TABLE = re.compile(rb"<table>.*?</table>", re.S)
 _ROW = re.compile(rb"<tr>(.*?)</tr>", re.S)
 _CELL = re.compile(rb"<t([hd])>(.*?)</t[hd]>", re.S)
@@ -51,7 +60,7 @@ def _mask_wall_columns(table: bytes) -> bytes:
     if not rows:
         return table
     head = [c for kind, c in _CELL.findall(rows[0])]
-    cols = {i for i, c in enumerate(head) if b"wall" in c.lower()}
+    cols = {i for i, c in enumerate(head) if b"wall" in c.lower() or b"rss" in c.lower()}
     if not cols:
         return table
 
@@ -68,15 +77,20 @@ def _mask_wall_columns(table: bytes) -> bytes:
 
 
 def mask_html(data: bytes) -> bytes:
-    data = _H5_SHA.sub(rb"\1(sha256 of a stage file)", data)
+    data = _H5_SHA.sub(rb"\1(sha256 of a result file)", data)
     data = _ISO_TIME.sub(b"(time)", data)
     data = _WALL_PHRASE.sub(b"wall time (wall) s", data)
+    data = _WALL_TOTAL.sub(b"(wall) s of wall time", data)
     return _TABLE.sub(lambda m: _mask_wall_columns(m.group(0)), data)
+
+
+def _is_timing(key) -> bool:
+    return key in TIMING_KEYS or (isinstance(key, str) and key.endswith("_wall_s"))
 
 
 def _strip_timing(obj):
     if isinstance(obj, dict):
-        return {k: _strip_timing(v) for k, v in obj.items() if k not in TIMING_KEYS}
+        return {k: _strip_timing(v) for k, v in obj.items() if not _is_timing(k)}
     if isinstance(obj, list):
         return [_strip_timing(v) for v in obj]
     return obj
@@ -113,8 +127,8 @@ def _input_hashes(v):
 
 
 def _compare_attrs(where: str, a, b, out: list[str]) -> None:
-    ka = set(a.keys()) - TIME_ATTRS - TIMING_KEYS
-    kb = set(b.keys()) - TIME_ATTRS - TIMING_KEYS
+    ka = {k for k in a.keys() if k not in TIME_ATTRS and not _is_timing(k)}
+    kb = {k for k in b.keys() if k not in TIME_ATTRS and not _is_timing(k)}
     if ka != kb:
         out.append(f"{where}: attributes differ: only in A {sorted(ka - kb)}, only in B {sorted(kb - ka)}")
     for k in sorted(ka & kb):
@@ -169,6 +183,20 @@ def compare_file(rel: str, pa: Path, pb: Path, out: list[str]) -> None:
         compare_h5(rel, pa, pb, out)
         return
     ba, bb = pa.read_bytes(), pb.read_bytes()
+    if rel.startswith(BENCH_DIRS):
+        ba, bb = ba.split(b"\n", 1)[0], bb.split(b"\n", 1)[0]
+        if ba != bb:
+            out.append(f"{rel}: benchmark columns differ ({ba!r} vs {bb!r})")
+        return
+    if rel.endswith(".json"):
+        try:
+            ja, jb = _strip_timing(json.loads(ba)), _strip_timing(json.loads(bb))
+        except ValueError as exc:
+            out.append(f"{rel}: not JSON ({exc})")
+            return
+        if ja != jb:
+            out.append(f"{rel}: JSON differs (less timing keys)")
+        return
     if rel.endswith(".html"):
         ba, bb = mask_html(ba), mask_html(bb)
     if ba != bb:

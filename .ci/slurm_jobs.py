@@ -11,7 +11,9 @@ threads and resources); PROFILE_YAML the slurm profile; SNAKEMAKE_LOG the run's 
 Each job must have completed, with exactly its threads as CPUs (ProcCnt) and its mem_mb as
 memory (Tres mem=), and those must be the profile's for the rules that the profile names.
 The job ids snakemake reports submitting, the jobs the plugin logged and the jobs slurm ran
-must be the same set.  Prints one line per job; exits 1 on any mismatch.
+must be the same set.  The jobs snakemake ran on the host itself ("localrule NAME:") must be of
+rules that workflow/resources.yaml (beside the profiles' folder) marks ``local: true``, and every
+other rule's jobs must have gone to SLURM.  Prints one line per job; exits 1 on any mismatch.
 """
 import re
 import sys
@@ -46,8 +48,14 @@ def main(jobcomp: str, wd: str, profile: str, log: str) -> int:
                             threads=int(threads.group(1)) if threads else 1,
                             mem_mb=int(mem.group(1)) if mem else None)
     # "Job 3 has been submitted with SLURM jobid 7 (log: ...)."
-    submitted = set(re.findall(r"has been submitted with SLURM jobid (\d+)", Path(log).read_text()))
-    bad = []
+    log_text = Path(log).read_text()
+    submitted = set(re.findall(r"has been submitted with SLURM jobid (\d+)", log_text))
+    table = yaml.safe_load((Path(profile).resolve().parents[2] / "resources.yaml").read_text())
+    local_ok = {n for n, row in table.items() if row.get("local")} | {"all"}
+    on_host = re.findall(r"^local(?:rule|checkpoint) (\w+):$", log_text, re.M)
+    bad = [f"rule {r} ran on the host, but resources.yaml does not mark it local"
+           for r in sorted(set(on_host) - local_ok)]
+    bad += [f"rule {j['rule']} (local: true) went to SLURM" for j in jobs.values() if j["rule"] in local_ok]
     for jid, j in sorted(jobs.items(), key=lambda kv: int(kv[0])):
         rule, r = j["rule"], records.get(jid)
         if r is None:
@@ -82,7 +90,8 @@ def main(jobcomp: str, wd: str, profile: str, log: str) -> int:
     for b in bad:
         print("BAD", b)
     multi = sum(j["threads"] > 1 for j in jobs.values())
-    print(f"{len(jobs)} jobs checked against slurm's records ({multi} multi-threaded): "
+    print(f"{len(jobs)} jobs checked against slurm's records ({multi} multi-threaded), "
+          f"{sum(r != 'all' for r in on_host)} light jobs on the host (local rules): "
           + ("MISMATCH" if bad else "each completed, with its rule's CPUs and memory"))
     return 1 if bad else 0
 

@@ -17,11 +17,16 @@ HTML = ("<p>Report written {t} (UTC).</p><table><thead><tr><th>steps</th><th>wal
         "<tbody><tr><td>3825</td><td>{w}</td></tr></tbody></table><p>DEM runs: 7; wall time {w} s</p>"
         "<table><thead><tr><th>file</th><th>created (UTC)</th><th>sha256 of the file</th></tr></thead><tbody>"
         "<tr><td>results/a.h5</td><td>{t}</td><td>{h}</td></tr>"
-        "<tr><td>data/seed/mix.csv</td><td>{t}</td><td>{c}</td></tr></tbody></table>")
+        "<tr><td>results/predict/b.json</td><td>—</td><td>{h}</td></tr>"
+        "<tr><td>data/seed/mix.csv</td><td>{t}</td><td>{c}</td></tr></tbody></table>"
+        "<table><thead><tr><th>rule</th><th>jobs</th><th>wall time s (sum)</th><th>longest job, wall time s</th>"
+        "<th>peak RSS MB</th></tr></thead><tbody><tr><td>flexure</td><td>2</td><td>{w}</td><td>{w} (uniform_1)</td>"
+        "<td>{rss}</td></tr></tbody></table><p>2 jobs, {w} s of wall time in all</p>")
+BENCH = "s\th:m:s\tmax_rss\tcpu_time\n{w}\t0:00:01\t{rss}\t{w}\n"
 
 
 def _run(root: Path, *, t="2026-01-01T00:00:00+00:00", wall=1.5, peak=4631.1, code_hash="c" * 64,
-         png=b"\x89PNG-1", html_hash="a" * 64, csv_hash="b" * 64) -> Path:
+         png=b"\x89PNG-1", html_hash="a" * 64, csv_hash="b" * 64, rss=312.5, bench_cols="s") -> Path:
     res = root / "results"
     (res / "logs").mkdir(parents=True)
     (res / "logs" / "x.log").write_text(f"{t} wall {wall}\n")  # logs: never compared
@@ -35,7 +40,12 @@ def _run(root: Path, *, t="2026-01-01T00:00:00+00:00", wall=1.5, peak=4631.1, co
         f["names"] = np.array([b"a", b"b"])
     (res / "beam.png").write_bytes(png)
     (res / "sweep.csv").write_text("mix,R\nbase,3.86\n")
-    (res / "report.html").write_text(HTML.format(t=t, w=wall, h=html_hash, c=csv_hash))
+    (res / "report.html").write_text(HTML.format(t=t, w=wall, h=html_hash, c=csv_hash, rss=rss))
+    (res / "benchmarks" / "flexure").mkdir(parents=True)  # Snakemake benchmark: files, measurements
+    (res / "benchmarks" / "flexure" / "uniform_1.tsv").write_text(BENCH.replace("s\t", bench_cols + "\t", 1)
+                                                                  .format(w=wall, rss=rss))
+    (res / "predict.json").write_text(json.dumps({"peak_load_N": peak, "run_wall_s": [wall, 2 * wall],
+                                                  "wall_s": wall, "curve": [[0.0, 0.0], [0.1, peak]]}))
     return root
 
 
@@ -46,8 +56,8 @@ def _diff(tmp_path, **b):
 
 
 def test_time_stamps_and_wall_times_are_not_differences(tmp_path, capsys):
-    assert _diff(tmp_path, t="2027-06-30T12:34:56+00:00", wall=99.25, html_hash="d" * 64) == 0
-    assert "outputs identical: 4 files compared (1 HDF5), 1 log files not compared" in capsys.readouterr().out
+    assert _diff(tmp_path, t="2027-06-30T12:34:56+00:00", wall=99.25, html_hash="d" * 64, rss=1024.0) == 0
+    assert "outputs identical: 6 files compared (1 HDF5), 1 log files not compared" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("change, where", [
@@ -55,6 +65,8 @@ def test_time_stamps_and_wall_times_are_not_differences(tmp_path, capsys):
     (dict(code_hash="e" * 64), "'input_hashes'"),       # an input's hash that is not a stage file's
     (dict(png=b"\x89PNG-2"), "results/beam.png"),       # a figure, byte for byte
     (dict(csv_hash="f" * 64), "results/report.html"),   # a hash in the report beside a non-.h5 file
+    (dict(peak=4631.2), "results/predict.json"),        # a JSON value that is not a timing
+    (dict(bench_cols="seconds"), "benchmark columns differ"),  # a benchmark table's header
 ])
 def test_any_other_difference_is_reported(tmp_path, capsys, change, where):
     assert _diff(tmp_path, **change) == 1

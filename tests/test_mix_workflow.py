@@ -281,6 +281,16 @@ def test_every_rule_reads_its_threads_and_resources_from_the_one_table(rules):
     assert _resource_problems(no_bench, table) == ["flexure: no benchmark file (None)"]
 
 
+def test_only_light_stages_run_on_the_submitting_host():
+    """``local: true`` rows (Snakemake localrules under a cluster executor): table and report stages,
+    never a DEM solve, a packing, the diagnosis or a prediction."""
+    table = yaml.safe_load(RESOURCES.read_text())
+    local = {n for n, row in table.items() if row.get("local")}
+    assert {"gradation", "gradation_combined", "audit", "mix_gradings", "report", "diagnosis_summary"} <= local
+    assert not local & (DEM_RULES | {"diagnosis", "predict", "beam_fit"})
+    assert all(table[n]["threads"] == 1 for n in local)
+
+
 @pytest.mark.parametrize("profile", ["slurm", "kubernetes"])
 def test_profiles_do_not_declare_resources_again(profile):
     cfg = yaml.safe_load((PROFILES / profile / "config.yaml").read_text())

@@ -53,14 +53,14 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
         attrs = stageio.stage_attrs(res / "gradation" / f"{name}.h5", "gradation")
         assert attrs["package_version"] == stageio.package_version()
         assert (res / "gradation" / f"{name}.png").stat().st_size > 1000
-    for model in ("uniform", "graded"):
+    for model in ("uniform",):
         p = res / "packing" / f"{model}_seed1.h5"
         with stageio.read_stage(p, "packing") as f:
             assert f["positions"].shape[1] == 3
             assert f["positions"].shape[0] == f["radii"].shape[0] > 10
     from dem.experiments.flexure import read_result
 
-    for model in ("uniform", "graded"):
+    for model in ("uniform",):  # the graded model: the mix what-ifs below
         fx = read_result(res / "flexure" / f"{model}_seed1.h5")
         assert fx["summary"]["peak_load_N"] > 0 and fx["curve"]["load_N"].size > 10
         assert (res / "flexure" / f"{model}_seed1.cracks.png").stat().st_size > 1000
@@ -83,9 +83,17 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     assert not list(res.glob("grading~wc040"))
     assert read_result(res / "mix~wc040" / "beam_seed1.h5")["summary"]["peak_load_N"] > 0
     dg = json.loads((res / "diagnosis" / "batch_A_beam3.json").read_text())  # the shipped record's diagnosis
-    assert dg["effect"] in ("none", "compliance", "roller_friction", "strength_scatter", "flaw", "surface_damage",
-                            "rate_effect", "self_weight", "softening", "unexplained")
     assert {"parameters", "mismatch", "fit_before", "fit_after", "candidates"} <= set(dg)
+    # the answer is the decision rule applied to its own candidate table: the candidate of the
+    # largest evidence, 2 ln B >= 10 over the baseline.  (Here without its reference records the
+    # gap between the stated modulus and the beam's slope is charged to the machine: compliance.
+    # The record's truth is none, data/records/ANSWERS.md; with its references see
+    # test_diagnosis_rule_finds_companions_by_name_without_companions_yaml.)
+    best = max(dg["candidates"], key=lambda c: c["log_evidence"])
+    assert dg["effect"] == best["name"] == "compliance" and best["two_ln_bayes_factor"] >= 10
+    pred = json.loads((res / "predict" / "tiny_notched.json").read_text())  # the predict rule, no curve
+    assert pred["valid"] == [True] and pred["failure_mode"] == ["flexural"] and pred["peak_load_N"] > 0
+    assert "peak_error_percent" not in pred and pred["softening"] is None  # smoke: softening: false
     # its stage file (the answer with the record's and references' file hashes) and the batch table
     dattrs = stageio.stage_attrs(res / "diagnosis" / "batch_A_beam3.h5", "diagnosis")
     assert json.loads(dattrs["diagnosis"])["effect"] == dg["effect"]

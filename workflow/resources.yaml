@@ -7,6 +7,9 @@
 # about 200 MiB (results/logs/flexure_uniform_seed1.log); 4x headroom for the memory, about 20x for
 # the time (first-call compilation, slower nodes); the calibration runs about 19 virtual tests.
 # The benchmark files results/benchmarks/{rule}/*.tsv (shown in the report) give the measured figures.
+# local: true -- a cluster executor (SLURM, Kubernetes) runs the rule on the submitting host
+# (Snakemake's localrules): light stages of a second or two, for which a cluster job's submission
+# and start-up (two Snakemake start-ups, about 10 s) would cost more than the work.
 
 # DEM solves and packings
 calibration:         {threads: 2, mem_mb: 2000, runtime: 60}
@@ -21,15 +24,15 @@ specimen_packing:    {threads: 1, mem_mb: 1000, runtime: 15}
 diagnosis:           {threads: 2, mem_mb: 2000, runtime: 60}   # --simulator dem re-runs the beam per refit
 predict:             {threads: 2, mem_mb: 4000, runtime: 120}  # GF calibration + the record's beam per seed
 # stages that read stage files, sieve tables or records; light
-gradation:           {threads: 1, mem_mb: 1000, runtime: 15}
-gradation_combined:  {threads: 1, mem_mb: 1000, runtime: 15}
-audit:               {threads: 1, mem_mb: 1000, runtime: 15}
+gradation:           {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+gradation_combined:  {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+audit:               {threads: 1, mem_mb: 1000, runtime: 15, local: true}
 beam_fit:            {threads: 1, mem_mb: 1000, runtime: 15}
-leave_one_out:       {threads: 1, mem_mb: 1000, runtime: 15}
-mix_gradation:       {threads: 1, mem_mb: 1000, runtime: 15}
-mix_gradings:        {threads: 1, mem_mb: 1000, runtime: 15}
-mix_targets:         {threads: 1, mem_mb: 1000, runtime: 15}
-mix_params:          {threads: 1, mem_mb: 1000, runtime: 15}
-mix_sweep:           {threads: 1, mem_mb: 1000, runtime: 15}
-diagnosis_summary:   {threads: 1, mem_mb: 1000, runtime: 15}
-report:              {threads: 1, mem_mb: 1000, runtime: 15}
+leave_one_out:       {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+mix_gradation:       {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+mix_gradings:        {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+mix_targets:         {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+mix_params:          {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+mix_sweep:           {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+diagnosis_summary:   {threads: 1, mem_mb: 1000, runtime: 15, local: true}
+report:              {threads: 1, mem_mb: 1000, runtime: 15, local: true}

@@ -1,5 +1,5 @@
 # CI smoke scenario: a small beam (span = 3 x depth, as ASTM C78), so the whole pipeline runs in
-# well under a minute.
+# a few minutes on 2 cores (measured: .ci/slurm-smoke prints both runs' times).
 results_dir: results
 aggregates:
   fine: data/aggregates/fine.csv
@@ -11,7 +11,7 @@ packing:
   length_mm: 240
   width_mm: 60
   depth_mm: 60
-  models: [uniform, graded]
+  models: [uniform]        # the graded model runs in the mix what-ifs below
   radius_mm: 5.0
   dmin_mm: 9.5
   solid_fraction: 0.55
@@ -22,7 +22,7 @@ flexure:
   nose_diameter_mm: 20
   max_crosshead_mm: 0.5
 calibration:
-  seeds: [1, 2]
+  seeds: [1]
   prism_mm: [60, 60, 120]
   disc_mm: [100, 50]
   tol: 0.05
@@ -42,3 +42,6 @@ mixes:
 diagnosis:
   records_dir: .test/data/records   # one shipped record (data/records/batch_A_beam3), hinge simulator
   budget: 20
+predict:
+  records_dir: .test/data/records   # tiny_notched: a small notched beam, geometry only (no curve)
+  softening: false                  # the calibration's rel_ductility (the GF calibration: tests/)

@@ -788,7 +788,7 @@ def _section_timings(bench: list[dict]) -> str:
         rows.append([rule, str(len(bs)), _n(sum(b["s"] for b in bs), 1), f"{_n(longest['s'], 1)} ({_e(longest['job'])})",
                      _n(max(rss), 0) if rss else "—"])
     total = sum(b["s"] for b in bench)
-    return (_table(["rule", "jobs", "wall time s (sum)", "longest job s", "peak RSS MB"], rows)
+    return (_table(["rule", "jobs", "wall time s (sum)", "longest job, wall time s", "peak RSS MB"], rows)
             + f'<p class="note">{len(bench)} jobs, {_n(total, 1)} s of wall time in all, from Snakemake\'s '
               '<code>benchmark:</code> files (results/benchmarks/{rule}/{job}.tsv).</p>')
 

@@ -18,10 +18,17 @@ def _resource_table():
     for name, row in table.items():
         if not isinstance(row, dict) or not {"threads", "mem_mb", "runtime"} <= set(row):
             raise ValueError(f"{RESOURCES_YAML}: rule {name!r}: needs threads, mem_mb and runtime")
+        if not isinstance(row.get("local", False), bool) or set(row) - {"threads", "mem_mb", "runtime", "local"}:
+            raise ValueError(f"{RESOURCES_YAML}: rule {name!r}: keys threads, mem_mb, runtime and local "
+                             "(true or false) only")
     return table
 
 
 RESOURCES = _resource_table()
+#: rules that a cluster executor runs on the submitting host, not as a cluster job: the light
+#: stages whose job would cost more in submission and start-up than in work (``local: true``)
+LOCAL_RULES = sorted(name for name, row in RESOURCES.items() if row.get("local"))
+workflow.localrules(*LOCAL_RULES)
 
 
 def _resource_row(rule):
@@ -37,7 +44,7 @@ def threads_of(rule):
 
 def resources_of(rule):
     """The resources of ``rule`` but its threads (workflow/resources.yaml): mem_mb, runtime (minutes)."""
-    return {k: v for k, v in _resource_row(rule).items() if k != "threads"}
+    return {k: v for k, v in _resource_row(rule).items() if k not in ("threads", "local")}
 
 
 def benchmark_of(rule, *wildcards):
@@ -74,8 +81,18 @@ def _module_files(name):
     return out
 
 
+_NAMES_CACHE = {}
+
+
 def _imported_names(path):
-    """Dotted names a Python file imports (top level and inside functions; relative ones resolved)."""
+    """Dotted names a Python file imports (top level and inside functions; relative ones resolved),
+    parsed once per file (every rule's closure walks the same modules)."""
+    if path not in _NAMES_CACHE:
+        _NAMES_CACHE[path] = list(_parse_imports(path))
+    return _NAMES_CACHE[path]
+
+
+def _parse_imports(path):
     import ast
 
     rel = os.path.relpath(path, BASE)

@@ -52,11 +52,13 @@ def _diagnosable(folder):
     try:
         with open(os.path.join(folder, "record.yaml")) as fh:
             setup = (_yaml.safe_load(fh) or {}).get("setup") or {}
+        if isinstance(setup, dict) and setup.get("notch_depth_mm"):
+            return False
         with open(os.path.join(folder, "curve.csv")) as fh:
             header = [h.strip() for h in fh.readline().lstrip("\ufeff").split(",")]
     except (OSError, _yaml.YAMLError, AttributeError):
         return True  # unreadable: the diagnosis names the problem
-    return not (isinstance(setup, dict) and setup.get("notch_depth_mm")) and "time_s" in header
+    return "time_s" in header
 
 
 def diagnosis_records():

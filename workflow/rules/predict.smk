@@ -9,6 +9,8 @@
 #     records_dir: data/records
 #     seeds: 1                # packing seeds 1..N
 #     calibrate_on: {}        # record -> [records whose curves calibrate its softening]
+#     particle_mm: null       # sphere diameter (null: from the record's max_aggregate_mm)
+#     softening: true         # calibrate rel_ductility to the record's GF first (--no-softening)
 
 PREDICT = config.get("predict", {}) or {}
 PREDICT_RECORDS = repo_path(PREDICT.get("records_dir", "data/records"))
@@ -55,6 +57,8 @@ rule predict:
         calibrate_on=lambda wc: [os.path.join(PREDICT_RECORDS, n)
                                  for n in (PREDICT.get("calibrate_on") or {}).get(wc.record, [])],
         seeds=int(PREDICT.get("seeds", 1)),
+        particle_mm=PREDICT.get("particle_mm"),
+        softening=bool(PREDICT.get("softening", True)),
     threads: threads_of("predict")
     resources:
         **resources_of("predict"),

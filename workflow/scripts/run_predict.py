@@ -1,5 +1,5 @@
 """Snakemake wrapper: predict one test record — what ``python -m dem predict RECORD
-[--calibrate-on ...] --seeds N --out JSON`` does (science in dem.calibration.predict)."""
+[--calibrate-on ...] --seeds N [--particle-mm D] [--no-softening] --out JSON`` does (science in dem.calibration.predict)."""
 import json
 import sys
 
@@ -19,7 +19,8 @@ try:
     rec = load_record(p.record_dir, require_curve=False)
     on = [load_record(r) for r in p.calibrate_on]
     out = predict(rec, read_calibration(sm.input.calibration), calibrate_on=on,
-                  seeds=tuple(range(1, int(p.seeds) + 1)), threads=sm.threads, log=log.info)
+                  seeds=tuple(range(1, int(p.seeds) + 1)), threads=sm.threads,
+                  particle_override_mm=p.particle_mm, calibrate=p.softening, log=log.info)
 except ValueError as exc:  # RecordError and bad settings: one line, nothing written
     log.error("prediction of %s failed: %s", p.record_dir, exc)
     sys.exit(2)

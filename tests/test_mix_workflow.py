@@ -206,7 +206,7 @@ def test_graded_model_reruns_only_what_a_change_affects(warm_graded):
 # ---------------------------------------------------------------------------------- cluster profiles
 PROFILES = REPO / "workflow" / "profiles"
 PLUGINS = {"slurm": ["snakemake_executor_plugin_slurm"],
-           "kubernetes": ["snakemake_executor_plugin_kubernetes", "snakemake_storage_plugin_s3"]}
+           "kubernetes": ["snakemake_executor_plugin_kubernetes", "snakemake_storage_plugin_fs"]}
 
 
 def _value(resource):
@@ -328,8 +328,17 @@ def test_profile_dry_run_with_its_executor(profile, tmp_path):
     missing = [m for m in PLUGINS[profile] if importlib.util.find_spec(m) is None]
     if missing:
         pytest.skip(f"{', '.join(missing)} not installed (pip install {' '.join(m.replace('_', '-') for m in missing)})")
-    exe = shutil.which("snakemake") or f"{sys.executable} -m snakemake"
-    extra = ["--default-storage-prefix", "s3://concrete-dem-ci/dry"] if profile == "kubernetes" else []
+    exe = f"{sys.executable} -m snakemake"  # this interpreter's, with its plugins
+    extra = []
+    if profile == "kubernetes":
+        # pods share no file system: every input is read from the default storage.  The profile's
+        # S3 needs a bucket and credentials; here the same storage layer with the fs provider, the
+        # inputs (the tree's data, code and the smoke scenario) put where it looks for them
+        store = tmp_path / "store"
+        for sub in ("data", ".test", "dem", "gradation", "stageio", "workflow"):
+            shutil.copytree(REPO / sub, store / str(REPO).lstrip("/") / sub,
+                            ignore=shutil.ignore_patterns("__pycache__", "results", ".snakemake"))
+        extra = ["--default-storage-provider", "fs", "--default-storage-prefix", str(store)]
     proc = subprocess.run(exe.split() + ["-s", str(REPO / "Snakefile"), "-d", str(tmp_path), "--configfile", str(SMOKE),
                                          "--profile", str(PROFILES / profile), "-n", *extra],
                           capture_output=True, text=True, cwd=tmp_path)

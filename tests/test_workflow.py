@@ -47,7 +47,11 @@ def test_bad_config_stops_before_any_rule_and_names_the_key(tmp_path, bad, key):
 
 @pytest.mark.slow
 def test_smoke_pipeline_runs_end_to_end(tmp_path):
-    snakemake(tmp_path, "--configfile", str(SMOKE))
+    given = os.environ.get("CONCRETE_DEM_SMOKE_WORKDIR")
+    if given:  # .ci/run: the working directory of .ci/slurm-smoke's local run of this same scenario
+        shutil.copytree(given, tmp_path, dirs_exist_ok=True)  # mtimes kept; its being up to date is checked below
+    else:
+        snakemake(tmp_path, "--configfile", str(SMOKE))
     res = tmp_path / "results"
     for name in ("fine", "coarse", "combined"):
         attrs = stageio.stage_attrs(res / "gradation" / f"{name}.h5", "gradation")

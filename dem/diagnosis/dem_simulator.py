@@ -89,7 +89,8 @@ __all__ = ["DemSimulator", "default_calibration_path", "load_calibration", "gaus
            "cpm_params_for", "bond_fields", "DemSimulatorError"]
 
 _ROOT = Path(__file__).resolve().parents[2]
-#: the shipped copy of the default pipeline's calibrated values (used when no calibration is given)
+#: the default pipeline's calibration of the uniform 10 mm packing, used when no calibration is
+#: given: written by data/make_calibration_default.py, re-measured by tests/test_calibration_default.py
 CALIBRATION_JSON = _ROOT / "data" / "calibration_default.json"
 #: strength factor of a flaw's bonds (a notch-like weak zone; factors must stay > 0)
 FLAW_FACTOR = 0.02

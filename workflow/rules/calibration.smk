@@ -17,6 +17,12 @@ def _specimens():
 SPECIMENS = _specimens()
 
 
+def specimen_shape(row):
+    """A specimen table row's beam as a packing shape (mm): its length, width and height (the depth)."""
+    return {"length_mm": float(row["length_mm"]), "width_mm": float(row["width_mm"]),
+            "depth_mm": float(row["height_mm"])}
+
+
 def calibration_outputs():
     return expand(f"{RESULTS}/calibration/{{model}}.h5", model=PRED["models"])
 
@@ -57,15 +63,16 @@ rule calibration:
 rule specimen_packing:
     input:
         specimens=SPECIMENS_CSV,
-        code=code_inputs("run_specimen_packing.py"),
+        code=code_inputs("run_packing.py"),
     output:
         h5=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.packing.h5",
     wildcard_constraints:
         model="uniform",
         seed=r"\d+",
     params:
-        dims=lambda w: {k: float(SPECIMENS[w.code][k]) for k in ("length_mm", "width_mm", "height_mm")},
-        radius_mm=PACK["radius_mm"],
+        shape=lambda w: specimen_shape(SPECIMENS[w.code]),
+        sizes={"radius_mm": PACK["radius_mm"]},
+        solid_fraction=None,
     threads: threads_of("specimen_packing")
     resources:
         **resources_of("specimen_packing"),
@@ -76,14 +83,14 @@ rule specimen_packing:
     conda:
         "../envs/concrete-dem.yaml"
     script:
-        "../scripts/run_specimen_packing.py"
+        "../scripts/run_packing.py"
 
 
 rule prediction:
     input:
         packing=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.packing.h5",
-        calibration=f"{RESULTS}/calibration/{{model}}.h5",
-        code=code_inputs("run_prediction.py"),
+        material=f"{RESULTS}/calibration/{{model}}.h5",
+        code=code_inputs("run_flexure.py"),
     output:
         h5=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.h5",
         load=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.load.png",
@@ -103,7 +110,7 @@ rule prediction:
     conda:
         "../envs/concrete-dem.yaml"
     script:
-        "../scripts/run_prediction.py"
+        "../scripts/run_flexure.py"
 
 
 # ---- the beam-fitted modes: "fit_all" is fitted on every beam and run on them (a fit, as the paper
@@ -153,8 +160,8 @@ rule beam_fit:
 rule fitted_flexure:
     input:
         packing=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.packing.h5",
-        calibration=f"{RESULTS}/calibration/{{model}}_fit_{{fitset}}.h5",
-        code=code_inputs("run_prediction.py"),
+        material=f"{RESULTS}/calibration/{{model}}_fit_{{fitset}}.h5",
+        code=code_inputs("run_flexure.py"),
     output:
         h5=f"{RESULTS}/beams/{{code}}/{{model}}_fit_{{fitset}}_seed{{seed}}.h5",
         load=f"{RESULTS}/beams/{{code}}/{{model}}_fit_{{fitset}}_seed{{seed}}.load.png",
@@ -175,7 +182,7 @@ rule fitted_flexure:
     conda:
         "../envs/concrete-dem.yaml"
     script:
-        "../scripts/run_prediction.py"
+        "../scripts/run_flexure.py"
 
 
 rule leave_one_out:

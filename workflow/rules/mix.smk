@@ -188,8 +188,8 @@ rule mix_params:
 rule mix_beam:
     input:
         packing=mix_packing,
-        params=f"{MIX_RES}/params.h5",
-        code=code_inputs("run_mix_beam.py"),
+        material=f"{MIX_RES}/params.h5",
+        code=code_inputs("run_flexure.py"),
     output:
         h5=f"{MIX_RES}/beam_seed{{seed}}.h5",
         load=f"{MIX_RES}/beam_seed{{seed}}.load.png",
@@ -208,19 +208,19 @@ rule mix_beam:
     conda:
         "../envs/concrete-dem.yaml"
     script:
-        "../scripts/run_mix_beam.py"
+        "../scripts/run_flexure.py"
 
 
 rule grading_packing:
     input:
         gradation=f"{RESULTS}/mix~{{grading}}/gradation/combined.h5",
-        code=code_inputs("run_grading_packing.py"),
+        code=code_inputs("run_packing.py"),
     output:
         h5=f"{GRADE_RES}/beam_seed{{seed}}.packing.h5",
     wildcard_constraints:
         seed=r"\d+",
     params:
-        dims=lambda w: {k: float(SPECIMENS[MIX_SPECIMEN][k]) for k in ("length_mm", "width_mm", "height_mm")},
+        shape=specimen_shape(SPECIMENS[MIX_SPECIMEN]),
         sizes={"dmin_mm": MIX_DMIN, "scale": MIX_SCALE},
         solid_fraction=MIXCFG.get("solid_fraction"),
     threads: threads_of("grading_packing")
@@ -233,7 +233,7 @@ rule grading_packing:
     conda:
         "../envs/concrete-dem.yaml"
     script:
-        "../scripts/run_grading_packing.py"
+        "../scripts/run_packing.py"
 
 
 def _grading_source(w):

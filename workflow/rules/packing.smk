@@ -17,11 +17,8 @@ rule packing:
         model="uniform|graded",
         seed=r"\d+",
     params:
-        length_mm=PACK["length_mm"],
-        width_mm=PACK["width_mm"],
-        depth_mm=PACK["depth_mm"],
-        radius_mm=PACK["radius_mm"],
-        dmin_mm=PACK["dmin_mm"],
+        shape={k: PACK[k] for k in ("length_mm", "width_mm", "depth_mm")},
+        sizes=lambda w: {"radius_mm": PACK["radius_mm"]} if w.model == "uniform" else {"dmin_mm": PACK["dmin_mm"]},
         solid_fraction=PACK["solid_fraction"],
     threads: threads_of("packing")
     resources:

@@ -22,12 +22,24 @@ from dem import calibration  # noqa: E402
 from dem.experiments import material_tests  # noqa: E402
 
 OUT = ROOT / "data" / "calibration_default.json"
-SETTINGS = dict(targets="data/seed/material.yaml", diameter_mm=10.0, seeds=[1, 2, 3], tol=0.02, platens="fixed",
-                prism_m=list(material_tests.PRISM), disc_m=list(material_tests.DISC), relax=True)
+
+
+def _default_settings() -> dict:
+    """The calibration rule's settings under the default config: the schema's defaults for
+    calibration (targets, seeds, tol, platens) and the packing's sphere radius; prism and disc
+    (not set there) are the material tests' defaults."""
+    import stageio
+
+    schema = stageio.load_yaml(ROOT / "workflow" / "schemas" / "config.schema.yaml")["properties"]
+    cal = {k: v["default"] for k, v in schema["calibration"]["properties"].items() if "default" in v}
+    radius_mm = stageio.load_yaml(ROOT / "config" / "config.yaml")["packing"]["radius_mm"]
+    return dict(targets=cal["targets"], diameter_mm=2.0 * float(radius_mm), seeds=list(cal["seeds"]),
+                tol=float(cal["tol"]), platens=cal["platens"], prism_m=list(material_tests.PRISM),
+                disc_m=list(material_tests.DISC), relax=True)
 
 
 def main() -> int:
-    s = SETTINGS
+    s = _default_settings()
     with tempfile.TemporaryDirectory() as tmp:
         h5 = pathlib.Path(tmp) / "uniform.h5"
         calibration.run_stage(h5, ROOT / s["targets"], seeds=s["seeds"], sizes={"diameter_mm": s["diameter_mm"]},

@@ -71,6 +71,34 @@ def test_halving_the_rate_changes_the_peak_little(beam, result):
     assert slow.quasi_static_ratio < result.quasi_static_ratio
 
 
+def test_an_energy_blow_up_is_caught_named_and_rerun_with_half_the_time_step(beam, monkeypatch):
+    """A time step 1.28 x the P-wave step (dt_safety 0.8 on a P-wave estimate made 1.6 x too
+    large) blows the beam apart at once: kinetic energy far above the work put in.  Without
+    reruns the run reports mode "unstable" and is invalid; with one it is run again at
+    dt_safety 0.4 (0.64 x the true P-wave step) and fails by a flexural crack."""
+    import dem.model.simulation as simulation
+
+    true_step = simulation.pwave_time_step
+    monkeypatch.setattr(simulation, "pwave_time_step", lambda *a: 1.6 * true_step(*a))
+    cfg = dict(CFG, max_crosshead_mm=0.3)
+    bad = flexure.run_flexure(beam.positions, beam.radii, CpmParams(), flexure.FlexureConfig(**cfg, unstable_reruns=0),
+                              box=BOX.bounds(), progress=False)
+    s = bad.summary()
+    assert s["failure_mode"] == "unstable" and not s["valid"] and s["reruns"] == []
+    assert s["validity_reasons"][0].startswith("numerical instability: kinetic energy")
+    ok = flexure.run_flexure(beam.positions, beam.radii, CpmParams(), flexure.FlexureConfig(**cfg, unstable_reruns=1),
+                             box=BOX.bounds(), progress=False)
+    s = ok.summary()
+    assert s["failure_mode"] == "flexural" and s["valid"]
+    assert s["dt_safety"] == 0.4 and len(s["reruns"]) == 1 and "dt_safety 0.8: numerical instability" in s["reruns"][0]
+
+
+def test_a_stable_run_is_not_rerun(result):
+    assert result.reruns == [] and result.config["dt_safety"] == 0.8
+    c = result.curve
+    assert np.max(c["kinetic_J"] / np.maximum(c["external_J"], 1e-9)) < 1.0
+
+
 def test_runs_are_deterministic(beam):
     cfg = flexure.FlexureConfig(**{**CFG, "max_crosshead_mm": 0.02})
     a = flexure.run_flexure(beam.positions, beam.radii, CpmParams(), cfg, box=BOX.bounds(), progress=False)

@@ -72,6 +72,18 @@ def test_validity_accepts_flexural_crack_and_flags_crack_at_support():
     assert not bad.valid and bad.mode == "bearing" and bad.crack_start_near_bearing
 
 
+def test_validity_an_unstable_run_is_never_flexural_whatever_its_crack():
+    """After a blow-up every bond reads as open: the crack map looks like a perfect flexural crack."""
+    x = np.linspace(-0.2, 0.2, 401)
+    z = np.tile(np.linspace(0, 0.1, 11), 41)[:401]
+    crack = locate_main_crack(x, z, (np.abs(x) < 0.01) & (z < 0.08), 0.0, 0.1, 0.01)
+    bearings = np.array([-0.225, -0.075, 0.075, 0.225])
+    why = "numerical instability: kinetic energy 5.67 J exceeded twice the work put in (2.19 J)"
+    v = check_validity(crack, 25.0, bearings, 0.01, 0.0, 0.0, instability=why)
+    assert not v.valid and v.mode == "unstable" and v.reasons == [why]
+    assert check_validity(crack, 25.0, bearings, 0.01, 0.0, 0.0).mode == "flexural"
+
+
 def test_validity_a_local_crack_under_a_bearing_that_the_beam_carried_on_past_is_no_failure():
     """A first macro-crack under a loading nose at 46 % of the peak, then a full-depth flexural crack
     30 mm away in the middle third: seating damage under a coarse particle, the run is valid (with a

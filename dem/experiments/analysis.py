@@ -165,7 +165,8 @@ class ValidityResult:
     """Did the beam fail by a flexural crack, or by local bearing failure?"""
 
     valid: bool
-    mode: str  # "flexural", "bearing", "no_crack", "off_start" (the crack started outside its zone)
+    mode: str  # "flexural", "bearing", "no_crack", "off_start" (the crack started outside its zone),
+    #            "unstable" (the explicit integration created energy: nothing of the run is a result)
     reasons: list[str]
     max_kappa_rel_at_peak: float
     crack_start_near_bearing: bool
@@ -185,6 +186,7 @@ def check_validity(
     first_crack_load_fraction: float | None = None,
     carried_fraction: float = 0.8,
     start_zone: tuple[float, float] | None = None,
+    instability: str | None = None,
 ) -> ValidityResult:
     """Classify the failure of a flexure run.
 
@@ -213,8 +215,11 @@ def check_validity(
         (the notch tip of a notched beam, the tension face under the central nose).  A first crack
         there is not a bearing failure even under the nose; one outside it makes the run invalid
         (mode ``"off_start"``).  None: no such rule (four-point).
+    instability : why the run was numerically unstable (the energy check of the flexure loop),
+        None when it was not.  An unstable run is mode ``"unstable"`` whatever its crack looks
+        like: after a blow-up the spheres fly apart and every bond reads as open.
     """
-    reasons = []
+    reasons = [] if instability is None else [instability]
     near = False
     off = False
     if start_zone is not None and first_crack_x_m is not None and first_crack_z_rel is not None:
@@ -253,7 +258,9 @@ def check_validity(
         reasons.append(
             f"main crack reached only {crack.height_fraction:.2f} of the depth (< {min_height_fraction:.2f})"
         )
-    if max_kappa_rel_at_peak < 1.0 or near:
+    if instability is not None:
+        mode = "unstable"
+    elif max_kappa_rel_at_peak < 1.0 or near:
         mode = "bearing"
     elif off:
         mode = "off_start"

@@ -21,6 +21,14 @@ Setup (SI inside, mm at the edges):
   blocked), the seed paper's kind of model;
 * ``gravity = True`` adds self-weight (g along −z).
 
+Stability: the time step is ``dt_safety`` × the P-wave step, as YADE's scripts set it.  Every
+record checks the energy balance: no physical run can hold more kinetic energy than the work put
+into it (the noses' work plus gravity's).  When the kinetic energy passes twice that work (the
+margin covers the trapezoid estimate of the work between records) the explicit integration is
+creating energy: the run stops, and it is run again from the start with half the time step, up to
+``unstable_reruns`` times.  A run that stays unstable is reported with failure mode
+``"unstable"`` and never counts as a result.
+
 Measurements, every ``record_every`` steps: total load P (sum of the noses' reactions),
 crosshead displacement, net mid-span deflection at mid-depth relative to the points above the
 supports (ASTM C1609 yoke), the same at the load lines (``load_point_deflection_m``: the crosshead
@@ -93,6 +101,7 @@ class FlexureConfig:
     notch_width_mm: float = 0.0  # notch width: spheres whose centres lie in the slot are removed (0: a cut)
     max_deflection_mm: float | None = None  # also stop once the net mid-span deflection passes this
     threads: int | None = None
+    unstable_reruns: int = 2  # reruns with half the time step after an energy blow-up (0: none)
 
     def __post_init__(self):
         def pos(name):
@@ -137,6 +146,9 @@ class FlexureConfig:
         for n in ("record_every", "snapshots", "max_steps"):
             if int(getattr(self, n)) < 1:
                 raise FlexureError(f"flexure config: {n} must be >= 1")
+        if not (isinstance(self.unstable_reruns, int) and 0 <= self.unstable_reruns <= 6):
+            raise FlexureError(f"flexure config: unstable_reruns must be an integer in [0, 6], "
+                               f"got {self.unstable_reruns!r}")
 
     @property
     def load_span_m(self) -> float:
@@ -205,6 +217,8 @@ class FlexureResult:
     positions: np.ndarray = field(repr=False, default=None)
     radii: np.ndarray = field(repr=False, default=None)
     bearings: dict = field(default_factory=dict)
+    #: why each earlier attempt was thrown away (an energy blow-up), oldest first; empty: none
+    reruns: list = field(default_factory=list)
 
     def summary(self) -> dict:
         """The figures people quote (mm, MPa, N)."""
@@ -224,6 +238,8 @@ class FlexureResult:
             quasi_static_ratio=self.quasi_static_ratio,
             quasi_static=bool(self.quasi_static_ratio < QUASI_STATIC_LIMIT),
             rate_mm_per_s=self.bearings.get("rate_mm_per_s"),
+            dt_safety=self.config.get("dt_safety"),
+            reruns=list(self.reruns),
             steps=self.steps,
             wall_s=self.wall_s,
             n_spheres=self.n_spheres,
@@ -300,13 +316,27 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
     tip are cut (damage ω = 1 − 1e-12: no tension, no cohesion); those bonds are left out of the
     crack gauges.  The crack-mouth gauge then spans the notch mouth.
     """
-    run = _setup(positions, radii, CpmParams() if params is None else params,
-                 FlexureConfig() if config is None else config, box)
-    _mount_bearings(run)
-    _place_gauges(run)
-    _bond_geometry(run, bond_setup)
-    _step_to_failure(run, progress)
-    return _analyse(run)
+    cfg = FlexureConfig() if config is None else config
+    params = CpmParams() if params is None else params
+    reruns = []
+    while True:
+        run = _setup(positions, radii, params, cfg, box)
+        _mount_bearings(run)
+        _place_gauges(run)
+        _bond_geometry(run, bond_setup)
+        _step_to_failure(run, progress)
+        blown = run.state["unstable"]
+        if blown is None or len(reruns) >= cfg.unstable_reruns:
+            break
+        reruns.append(f"dt_safety {cfg.dt_safety:g}: {blown}")
+        log.warning("numerically unstable run (%s); running it again with dt_safety %g", blown, cfg.dt_safety / 2)
+        cfg = FlexureConfig(**{**cfg.to_dict(), "dt_safety": cfg.dt_safety / 2})
+    if run.state["unstable"] is not None and run.peak[0] <= 0:
+        raise FlexureError(f"the run blew up before it took any load ({run.state['unstable']}); "
+                           f"lower dt_safety (now {cfg.dt_safety:g}) or raise unstable_reruns")
+    res = _analyse(run)
+    res.reruns = reruns
+    return res
 
 
 def _setup(positions, radii, params, cfg, box) -> _Run:
@@ -464,7 +494,10 @@ def _step_to_failure(run: _Run, progress) -> None:
                            "external_J")}
     snaps_t, snaps_k, snaps_x = [], [], []
     peak = [0.0, 0.0, 0.0]  # load, crosshead, deflection
-    state = dict(first=None, first_load=float("nan"), w_ext=0.0, last_P=0.0, last_u=0.0, qs=0.0)
+    state = dict(first=None, first_load=float("nan"), w_ext=0.0, last_P=0.0, last_u=0.0, qs=0.0, unstable=None)
+    # gravity's work on the spheres: their weight times the fall of their centre of mass
+    g_weight = float(sim.mass.sum()) * G_STANDARD if cfg.gravity else 0.0
+    z_com0 = float(np.dot(sim.mass, ipos[:, 2])) / float(sim.mass.sum()) if cfg.gravity else 0.0
     est_steps = int(min(cfg.max_steps, (cfg.max_crosshead_mm * 1e-3 / (run.rate * 1e-3)
                                         + 0.5 * cfg.ramp_ms * 1e-3) / dt))
     snap_every = max(cfg.record_every, (est_steps // max(cfg.snapshots, 1)) // cfg.record_every * cfg.record_every)
@@ -540,6 +573,15 @@ def _step_to_failure(run: _Run, progress) -> None:
         if ((dropped and (kmax >= 1.0 or u > 3.0 * peak[1])) or u > cfg.max_crosshead_mm * 1e-3
                 or (max_defl is not None and defl > max_defl)):
             done = True
+        # energy balance: more kinetic energy than the work put in is a numerical blow-up
+        w_in = (state["w_ext"] if cyl is not None else en["external"])
+        if g_weight:
+            w_in += g_weight * (z_com0 - float(np.dot(sim.mass, ipos[:, 2])) / float(sim.mass.sum()))
+        if en["kinetic"] > 2.0 * max(w_in, 0.0) + 1e-9:  # (1 nJ: round-off before the bearings touch)
+            state["unstable"] = (f"numerical instability: kinetic energy {en['kinetic']:.3g} J exceeded twice the "
+                                 f"work put in ({w_in:.3g} J) at step {step} (crosshead {u * 1e3:.3f} mm, "
+                                 f"time step {dt:.3g} s = dt_safety {cfg.dt_safety:g} x the P-wave step)")
+            done = True
         now = time.perf_counter()
         if tty:
             frac = min(1.0, u / (cfg.max_crosshead_mm * 1e-3))
@@ -559,7 +601,7 @@ def _step_to_failure(run: _Run, progress) -> None:
     snaps_k.append((kap / eps0).astype(np.float32))
     snaps_x.append(sim.positions.astype(np.float32))
     run.curve = {k: np.asarray(v, dtype=np.float64) for k, v in rec.items()}
-    if run.curve["load_N"].size == 0 or peak[0] <= 0:
+    if (run.curve["load_N"].size == 0 or peak[0] <= 0) and state["unstable"] is None:
         raise FlexureError("the run recorded no load: the bearings never touched the beam")
     run.peak, run.state, run.dt = peak, state, dt
     run.snaps_t, run.snaps_k, run.snaps_x = snaps_t, snaps_k, snaps_x
@@ -598,7 +640,7 @@ def _analyse(run: _Run) -> FlexureResult:
         else cfg.glued_zone_mm * 0.5e-3,
         first[0] if first else None, first[1] if first else None,
         first_crack_load_fraction=first[2] / peak[0] if first and peak[0] > 0 else None,
-        start_zone=start)
+        start_zone=start, instability=state["unstable"])
     snap_k = np.array(run.snaps_k)
     snaps_t = run.snaps_t
     heights = np.zeros(len(snaps_t))

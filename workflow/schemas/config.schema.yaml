@@ -182,6 +182,7 @@ properties:
       ramp_ms: {type: number, minimum: 0}
       damping: {type: number, minimum: 0, exclusiveMaximum: 1}
       dt_safety: {type: number, exclusiveMinimum: 0, maximum: 1}
+      unstable_reruns: {type: integer, minimum: 0, maximum: 6, description: "reruns with half the time step after an energy blow-up"}
       dim: {type: string, enum: [3d, 2d]}
       gravity: {type: boolean}
       stop_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}

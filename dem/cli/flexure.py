@@ -78,4 +78,6 @@ def _run(args) -> int:
         print(f"main crack           {cx}")
         print(f"failure              {s['failure_mode']}{'' if s['valid'] else '  (INVALID test: ' + '; '.join(s['validity_reasons']) + ')'}")
         print(f"steps / wall         {s['steps']} / {s['wall_s']:.1f} s")
+        for why in s["reruns"]:
+            print(f"rerun                {why}; run again with half the time step (dt_safety {s['dt_safety']:g} used)")
     return 0

@@ -45,13 +45,14 @@ import logging
 import math
 import sys
 import time
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from dem.experiments import analysis
 from dem.model.boundary import PrescribedGroup, ramp
 from dem.model.constants import G_STANDARD
+from dem.model.mapping import dataclass_from_mapping
 from dem.model.cpm import CpmParams
 from dem.kernels.roller import CYL_COLUMNS
 
@@ -175,12 +176,7 @@ def auto_rate_mm_per_s(params: CpmParams) -> float:
 
 def config_from_dict(d: dict | None) -> FlexureConfig:
     """A :class:`FlexureConfig` from a mapping; unknown keys are refused by name."""
-    d = dict(d or {})
-    known = {f.name for f in fields(FlexureConfig)}
-    bad = sorted(set(d) - known)
-    if bad:
-        raise FlexureError(f"flexure config: unknown key(s) {', '.join(bad)}; known: {', '.join(sorted(known))}")
-    return FlexureConfig(**d)
+    return dataclass_from_mapping(FlexureConfig, d, FlexureError, "flexure config")
 
 
 @dataclass

@@ -46,7 +46,7 @@ kernel, for tests and post-processing), :func:`damage`,
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -117,12 +117,9 @@ class CpmParams:
     @classmethod
     def from_dict(cls, d: dict | None, what: str = "material") -> "CpmParams":
         """Parameters by field name (SI); an unknown name is refused by name (``what`` says where)."""
-        d = dict(d or {})
-        known = {f.name for f in fields(cls)}
-        bad = sorted(set(d) - known)
-        if bad:
-            raise CpmError(f"{what}: unknown CPM parameter(s) {', '.join(bad)}; known: {', '.join(sorted(known))}")
-        return cls(**d)
+        from dem.model.mapping import dataclass_from_mapping
+
+        return dataclass_from_mapping(cls, d, CpmError, what, noun="CPM parameter(s)")
 
 
 # ----------------------------------------------------------------------------------------------

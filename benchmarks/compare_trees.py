@@ -18,6 +18,8 @@ import subprocess
 import sys
 import tempfile
 
+import numpy as np
+
 CHILD = r'''
 import json, sys, h5py, numpy as np
 root, work, cal_in = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -68,8 +70,6 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         old = run_tree(a.old, f"{tmp}/old", "-")
         new = run_tree(a.new, f"{tmp}/new", f"{tmp}/old/cal.h5")
-        import numpy as np
-
         same_pos = bool(np.array_equal(np.load(f"{tmp}/old/positions.npy"), np.load(f"{tmp}/new/positions.npy")))
     out = dict(old=old, new=new, packing_identical=same_pos,
                identical={k: old[k] == new[k] for k in old})

@@ -93,6 +93,12 @@ def test_an_energy_blow_up_is_caught_named_and_rerun_with_half_the_time_step(bea
     assert s["dt_safety"] == 0.4 and len(s["reruns"]) == 1 and "dt_safety 0.8: numerical instability" in s["reruns"][0]
 
 
+@pytest.mark.parametrize("bad", [True, -1, 7, 1.5, "2"])
+def test_unstable_reruns_must_be_a_small_integer(bad):
+    with pytest.raises(flexure.FlexureError, match="unstable_reruns must be an integer in \\[0, 6\\]"):
+        flexure.FlexureConfig(unstable_reruns=bad)
+
+
 def test_a_stable_run_is_not_rerun(result):
     assert result.reruns == [] and result.config["dt_safety"] == 0.8
     c = result.curve

@@ -45,7 +45,7 @@ import logging
 import math
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -147,7 +147,8 @@ class FlexureConfig:
         for n in ("record_every", "snapshots", "max_steps"):
             if int(getattr(self, n)) < 1:
                 raise FlexureError(f"flexure config: {n} must be >= 1")
-        if not (isinstance(self.unstable_reruns, int) and 0 <= self.unstable_reruns <= 6):
+        if not (isinstance(self.unstable_reruns, int) and not isinstance(self.unstable_reruns, bool)
+                and 0 <= self.unstable_reruns <= 6):
             raise FlexureError(f"flexure config: unstable_reruns must be an integer in [0, 6], "
                                f"got {self.unstable_reruns!r}")
 
@@ -326,7 +327,7 @@ def run_flexure(positions, radii, params: CpmParams | None = None, config: Flexu
             break
         reruns.append(f"dt_safety {cfg.dt_safety:g}: {blown}")
         log.warning("numerically unstable run (%s); running it again with dt_safety %g", blown, cfg.dt_safety / 2)
-        cfg = FlexureConfig(**{**cfg.to_dict(), "dt_safety": cfg.dt_safety / 2})
+        cfg = replace(cfg, dt_safety=cfg.dt_safety / 2)
     if run.state["unstable"] is not None and run.peak[0] <= 0:
         raise FlexureError(f"the run blew up before it took any load ({run.state['unstable']}); "
                            f"lower dt_safety (now {cfg.dt_safety:g}) or raise unstable_reruns")
@@ -492,8 +493,9 @@ def _step_to_failure(run: _Run, progress) -> None:
     peak = [0.0, 0.0, 0.0]  # load, crosshead, deflection
     state = dict(first=None, first_load=float("nan"), w_ext=0.0, last_P=0.0, last_u=0.0, qs=0.0, unstable=None)
     # gravity's work on the spheres: their weight times the fall of their centre of mass
-    g_weight = float(sim.mass.sum()) * G_STANDARD if cfg.gravity else 0.0
-    z_com0 = float(np.dot(sim.mass, ipos[:, 2])) / float(sim.mass.sum()) if cfg.gravity else 0.0
+    m_total = float(sim.mass.sum())
+    g_weight = m_total * G_STANDARD if cfg.gravity else 0.0
+    z_com0 = float(np.dot(sim.mass, ipos[:, 2])) / m_total
     est_steps = int(min(cfg.max_steps, (cfg.max_crosshead_mm * 1e-3 / (run.rate * 1e-3)
                                         + 0.5 * cfg.ramp_ms * 1e-3) / dt))
     snap_every = max(cfg.record_every, (est_steps // max(cfg.snapshots, 1)) // cfg.record_every * cfg.record_every)
@@ -542,6 +544,7 @@ def _step_to_failure(run: _Run, progress) -> None:
         state["w_ext"] += 0.5 * (P + state["last_P"]) * (u - state["last_u"])
         state["last_P"], state["last_u"] = P, u
         en = sim.energies()
+        w_ext = state["w_ext"] if cyl is not None else en["external"]
         if state["first_load"] != state["first_load"] and kmax > 1.0:  # nan: no bond past ε0 yet
             state["first_load"] = P
         if state["first"] is None and kmax > cfg.open_kappa_rel:
@@ -554,7 +557,7 @@ def _step_to_failure(run: _Run, progress) -> None:
                        ("cmod_m", cmod), ("support_N", Rsum), ("kappa_max_rel", kmax),
                        ("kinetic_J", en["kinetic"]), ("elastic_J", en["elastic"]), ("damage_J", en["damage"]),
                        ("plastic_J", en["plastic"]), ("damping_J", en["damping"]),
-                       ("external_J", state["w_ext"] if cyl is not None else en["external"])):
+                       ("external_J", w_ext)):
             rec[k].append(val)
         if P > peak[0]:
             peak[:] = [P, u, defl]
@@ -570,9 +573,9 @@ def _step_to_failure(run: _Run, progress) -> None:
                 or (max_defl is not None and defl > max_defl)):
             done = True
         # energy balance: more kinetic energy than the work put in is a numerical blow-up
-        w_in = (state["w_ext"] if cyl is not None else en["external"])
+        w_in = w_ext
         if g_weight:
-            w_in += g_weight * (z_com0 - float(np.dot(sim.mass, ipos[:, 2])) / float(sim.mass.sum()))
+            w_in += g_weight * (z_com0 - float(np.dot(sim.mass, ipos[:, 2])) / m_total)
         if en["kinetic"] > 2.0 * max(w_in, 0.0) + 1e-9:  # (1 nJ: round-off before the bearings touch)
             state["unstable"] = (f"numerical instability: kinetic energy {en['kinetic']:.3g} J exceeded twice the "
                                  f"work put in ({w_in:.3g} J) at step {step} (crosshead {u * 1e3:.3f} mm, "

@@ -50,6 +50,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from dem.model.mapping import dataclass_from_mapping
+
 from dem.kernels.bond import _bond_law_many
 
 __all__ = ["CpmParams", "CpmError", "bond_law", "damage", "residual_strength"]
@@ -117,8 +119,6 @@ class CpmParams:
     @classmethod
     def from_dict(cls, d: dict | None, what: str = "material") -> "CpmParams":
         """Parameters by field name (SI); an unknown name is refused by name (``what`` says where)."""
-        from dem.model.mapping import dataclass_from_mapping
-
         return dataclass_from_mapping(cls, d, CpmError, what, noun="CPM parameter(s)")
 
 

@@ -268,53 +268,82 @@ def test_prescribed_group_moves_together_and_ramps():
     assert -dz[0] == pytest.approx(exp, rel=1e-12)
 
 
-def test_two_bond_kernel_is_generated_from_the_contact_pass():
-    """_bond_pass is the function of the module generated from _contact_pass's source at
-    import, not a copy kept in a source file."""
-    import ast
-    import inspect
-    from pathlib import Path
-    import dem.kernels.integrate as K
-    src = Path(K.__file__).read_text()
-    f = Path(inspect.getsourcefile(K._bond_pass.py_func))
-    assert f != Path(K.__file__) and f.read_text() == K._interleaved_source(src, K._BOND_WAYS)
-    assert K._bond_pass.py_func.__name__ not in [n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)]
-
-
-def test_two_bond_kernel_equals_contact_pass_bit_for_bit():
-    """On a random state with damaged, plastic and compressed bonds, both kernels give the same
-    bits in every array they write."""
-    from dem.kernels.integrate import _BOND_WAYS, _bond_pass, _contact_pass
-    pos, rad = lattice(5, 4, 3, jitter=0.15 * R, seed=7)
-    sim = Simulation(pos, rad, P, threads=1)
-    rng = np.random.default_rng(11)
-    sim.vel[:] = rng.normal(0, 0.05, sim.vel.shape)
-    sim.angvel[:] = rng.normal(0, 20.0, sim.angvel.shape)
-    sim.pos[:] += rng.normal(0, 3e-3 * R, sim.pos.shape)  # strains up to a few eps0: damage, plasticity
+def _random_bond_state(sim, rng):
+    """Strains up to a few ε0 in a small lattice: damaged, slipping, compressed bonds."""
     b = sim.bonds
     nb = len(b)
-    assert nb > 2 * _BOND_WAYS
-    b.eps_t[:] = rng.normal(0, 2 * P.eps0, b.eps_t.shape)
-    b.kappa[:] = rng.uniform(0, 3 * P.eps0, nb)
-    b.omega[:] = [1.0 - P.eps0 / k * math.exp(-(k - P.eps0) / (P.rel_ductility * P.eps0)) if k > P.eps0 else 0.0
-                  for k in b.kappa]
+    sim.vel[:] = rng.normal(0, 0.05, sim.vel.shape)
+    sim.angvel[:] = rng.normal(0, 20.0, sim.angvel.shape)
+    sim.pos[:] += rng.normal(0, 3e-3 * R, sim.pos.shape)
+    b.set("eps_t", rng.normal(0, 2 * P.eps0, (nb, 3)))
+    kappa = rng.uniform(0, 3 * P.eps0, nb)
+    b.set("kappa", kappa)
+    b.set("omega", [1.0 - P.eps0 / k * math.exp(-(k - P.eps0) / (P.rel_ductility * P.eps0)) if k > P.eps0 else 0.0
+                    for k in kappa])
+    b.set("f_eps0", rng.uniform(0.5, 1.5, nb))  # per-bond strength factors are honoured by both kernels
+    b.set("f_c0", rng.uniform(0.5, 1.5, nb))
+
+
+@pytest.mark.parametrize("eps_soft", [None, -2e-5])
+def test_block_bond_kernel_equals_the_scalar_contact_pass_bit_for_bit(eps_soft):
+    """The SIMD block kernel of the bonds and the scalar contact pass give the same bits in every
+    array they write, on a random state with damaged, slipping and compressed bonds (and, with
+    eps_soft < 0, softening ones), over several calls, with a last block that is not full."""
+    from dem.kernels.bond_blocks import BLOCK, _bond_pass
+    from dem.kernels.integrate import _contact_pass
+    from dem.model.simulation import _ContactSet
+
+    pos, rad = lattice(7, 5, 4, jitter=0.15 * R, seed=7)
+    sim = Simulation(pos, rad, P, threads=1)
+    b = sim.bonds
+    nb = len(b)
+    assert nb > 2 * BLOCK and nb % BLOCK != 0
+    _random_bond_state(sim, np.random.default_rng(11))
     names = ("L0", "refpd", "area", "nrm", "eps_t", "eps_tpl", "eps_npl", "eps_n", "sig_n", "kappa", "omega",
-             "w_n", "w_pl", "out", "cohesive", "active", "f_eps0", "f_c0")
-    b.f_eps0[:] = rng.uniform(0.5, 1.5, nb)  # per-bond strength factors are honoured by both kernels
-    b.f_c0[:] = rng.uniform(0.5, 1.5, nb)
-    m = nb - nb % _BOND_WAYS
-    for kernel in (_contact_pass, _bond_pass):
-        st = {k: getattr(b, k).copy() for k in names}
-        rec = b.record()._replace(use_f=True, **st)
-        if kernel is _contact_pass:
-            kernel(rec, 0, nb, sim._particles(), sim.dt, sim._material())
-            ref = st
-        else:
-            kernel(rec, sim._particles(), sim.dt, sim._material())
+             "w_n", "w_pl", "f_eps0", "f_c0")
+    ref = _ContactSet(b.i, b.j, sim.pos, sim.rad, True, sim.n)
     for k in names:
-        np.testing.assert_array_equal(st[k][:m], ref[k][:m], err_msg=k)
-    assert np.any(ref["omega"][:m] > 0) and np.any(ref["eps_tpl"][:m] != 0)  # damage and slip were exercised
-    assert np.any(ref["sig_n"][:m] < 0) and np.any(ref["sig_n"][:m] > 0)
+        getattr(ref, k)[...] = getattr(b, k)
+    ref.use_f = True
+    mat = sim._material()
+    if eps_soft is not None:
+        mat = mat._replace(eps_soft=eps_soft)
+    for _ in range(3):
+        _contact_pass(ref.record(), 0, nb, sim._particles(), sim.dt, mat)
+        _bond_pass(b.record(), sim._particles(), sim.dt, mat)
+    for k in names:
+        np.testing.assert_array_equal(getattr(b, k), getattr(ref, k), err_msg=k)
+    np.testing.assert_array_equal(b.out, ref.out)
+    assert np.any(ref.omega > 0) and np.any(ref.eps_tpl != 0)  # damage and slip were exercised
+    assert np.any(ref.sig_n < 0) and np.any(ref.sig_n > 0)
+    if eps_soft is not None:
+        assert np.any(ref.eps_npl != 0)  # softening in compression was exercised
+
+
+def test_bond_state_reads_are_copies_and_writes_go_through_set():
+    """The bonds' state reads as plain arrays; writing into one in place fails loudly instead of
+    changing a copy; set() writes the blocked storage (padding left alone)."""
+    pos, rad = lattice(5, 4, 3, jitter=0.15 * R, seed=7)
+    sim = Simulation(pos, rad, P, threads=1)
+    b = sim.bonds
+    nb = len(b)
+    assert b.kappa.shape == (nb,) and b.nrm.shape == (nb, 3)
+    with pytest.raises(ValueError, match="read-only"):
+        b.kappa[0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        b.eps_t[:] = 0.0
+    v = np.arange(nb, dtype=float)
+    b.set("kappa", v)
+    np.testing.assert_array_equal(b.kappa, v)
+    t = np.arange(3 * nb, dtype=float).reshape(nb, 3)
+    b.set("eps_tpl", t)
+    np.testing.assert_array_equal(b.eps_tpl, t)
+    from dem.kernels.bond_blocks import BLOCK, ROWS
+    if nb % BLOCK:
+        assert not np.any(b.buf[-1, ROWS.index("kappa"), nb % BLOCK:])  # the padding of the last block
+    np.testing.assert_allclose(b.inv_L0, 1.0 / b.L0, rtol=0, atol=0)
+    with pytest.raises(AttributeError):
+        b.no_such_field
 
 
 def test_contact_whose_spheres_flew_apart_is_dropped_not_fatal():

@@ -4,11 +4,12 @@ One step in YADE's engine order is described in :mod:`dem.model.simulation`, whi
 state, builds the records of :mod:`dem.kernels.state` and calls :func:`_run_steps`.  Plain
 arrays in (grouped in named tuples); no validation, no I/O.
 
-* :func:`_contact_pass` — the geometry and force of every contact in a range (bonds or Verlet
-  candidates), each writing its own row;
-* :func:`_bond_pass` — the same for cohesive bonds, ``_BOND_WAYS`` interleaved per iteration, generated
-  from :func:`_contact_pass`'s source at import (:func:`_interleaved_source`,
-  :func:`_load_bond_pass`), so the law has one source;
+* :func:`_contact_pass` — the geometry and force of every contact in a range of Verlet
+  candidates (non-cohesive: activation, compression only, erasure), one contact at a time,
+  each writing its own row;
+* :func:`dem.kernels.bond_blocks._bond_pass` — the same for the cohesive bonds, a block at a
+  time in SIMD lanes; both use the same kinematics (:mod:`dem.kernels.scgeom`) and law
+  (:mod:`dem.kernels.bond`), so a contact gets the same bits from either;
 * :func:`_run_steps` — the step loop: rollers (:mod:`dem.kernels.roller`), contacts, the
   per-sphere sums in a fixed CSR order (bit-identical for any thread count), Newton/Cundall
   integration, the speed programs of prescribed groups and the Verlet-list rebuild test.
@@ -16,18 +17,15 @@ arrays in (grouped in named tuples); no validation, no I/O.
 from __future__ import annotations
 
 import math
-import os
-from pathlib import Path
 
 import numba
 import numpy as np
 from numba import prange
 
 from dem.kernels.bond import _cpm_law
+from dem.kernels.bond_blocks import _bond_pass
 from dem.kernels.roller import _step_cylinders
-
-#: bonds per iteration of :func:`_bond_pass` (statements interleaved; benchmarks/bench_bond_pass.py)
-_BOND_WAYS = 2
+from dem.kernels.scgeom import _force_row, _kinematics
 
 # ----------------------------------------------------------------------------------------------
 # kernels
@@ -37,10 +35,11 @@ def _contact_pass(C, lo, hi, P, dt, M):
     """Geometry + CPM law + force row of contacts ``lo <= c < hi`` of ``C``
     (:class:`~dem.kernels.state.Contacts`; spheres C.i[c], C.j[c] of ``P``,
     :class:`~dem.kernels.state.Particles`; material ``M``, :class:`~dem.kernels.state.Material`);
-    each iteration writes only its own rows, so the pass is race-free.  ``C.f_eps0[c]``
-    multiplies the contact's ε0 and εf, ``C.f_c0[c]`` its cohesion c0 (per-bond strength), read
-    only when ``C.use_f`` (without factors the law gets the material's scalars; factors of
-    exactly 1 give the same bits either way, x·1.0 = x in IEEE arithmetic)."""
+    each iteration writes only its own rows, so the pass is race-free.  A non-cohesive contact
+    becomes active when its spheres touch (its reference state is taken then) and is erased when
+    it goes into tension.  ``C.f_eps0[c]`` multiplies the contact's ε0 and εf, ``C.f_c0[c]`` its
+    cohesion c0 (per-bond strength), read only when ``C.use_f`` (factors of exactly 1 give the
+    same bits either way, x·1.0 = x in IEEE arithmetic)."""
     ci = C.i
     cj = C.j
     L0 = C.L0
@@ -77,26 +76,22 @@ def _contact_pass(C, lo, hi, P, dt, M):
     for c in prange(lo, hi):
         i = ci[c]
         j = cj[c]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        dz = pos[j, 2] - pos[i, 2]
-        d = math.sqrt(dx * dx + dy * dy + dz * dz)
-        inv_d = 1.0 / d  # divisions are the costliest flops here: one per contact, then products
-        n0 = dx * inv_d
-        n1 = dy * inv_d
-        n2 = dz * inv_d
         r1 = rad[i]
         r2 = rad[j]
-        pd = r1 + r2 - d
         if not cohesive[c]:
             if active[c] == 0:
-                if pd > 0.0:  # d < r1 + r2: the contact appears now (Ig2 + Ip2 + Law2::isFresh)
+                dx = pos[j, 0] - pos[i, 0]
+                dy = pos[j, 1] - pos[i, 1]
+                dz = pos[j, 2] - pos[i, 2]
+                d = math.sqrt(dx * dx + dy * dy + dz * dz)
+                if r1 + r2 - d > 0.0:  # d < r1 + r2: the contact appears now (Ig2 + Ip2 + Law2::isFresh)
                     active[c] = 1
                     L0[c] = d
                     refpd[c] = r1 + r2 - d
-                    nrm[c, 0] = n0
-                    nrm[c, 1] = n1
-                    nrm[c, 2] = n2
+                    inv_d = 1.0 / d
+                    nrm[c, 0] = dx * inv_d
+                    nrm[c, 1] = dy * inv_d
+                    nrm[c, 2] = dz * inv_d
                     for k in range(3):
                         eps_t[c, k] = 0.0
                         eps_tpl[c, k] = 0.0
@@ -109,63 +104,18 @@ def _contact_pass(C, lo, hi, P, dt, M):
                     for k in range(8):
                         out[c, k] = 0.0
                     continue
-        # --- ScGeom::precompute: rotation of the tangent plane
-        o0 = nrm[c, 0]
-        o1 = nrm[c, 1]
-        o2 = nrm[c, 2]
-        ax0 = o1 * n2 - o2 * n1
-        ax1 = o2 * n0 - o0 * n2
-        ax2 = o0 * n1 - o1 * n0
-        ang = dt * 0.5 * (o0 * (angvel[i, 0] + angvel[j, 0]) + o1 * (angvel[i, 1] + angvel[j, 1])
-                          + o2 * (angvel[i, 2] + angvel[j, 2]))
-        tw0 = ang * o0
-        tw1 = ang * o1
-        tw2 = ang * o2
+        l0 = L0[c]
+        n0, n1, n2, pd, e0, e1, e2, en = _kinematics(
+            pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1], pos[j, 2] - pos[i, 2],
+            vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], vel[j, 2] - vel[i, 2],
+            angvel[i, 0], angvel[i, 1], angvel[i, 2], angvel[j, 0], angvel[j, 1], angvel[j, 2], r1, r2,
+            nrm[c, 0], nrm[c, 1], nrm[c, 2], eps_t[c, 0], eps_t[c, 1], eps_t[c, 2], dt, 1.0 / l0, refpd[c])
         nrm[c, 0] = n0
         nrm[c, 1] = n1
         nrm[c, 2] = n2
-        # relative velocity at the contact, avoidGranularRatcheting branch of ScGeom::getIncidentVel
-        alpha = (r1 + r2) * inv_d  # (r1 + r2)/(r1 + r2 - pd), and r1 + r2 - pd = d
-        w10 = angvel[i, 0]
-        w11 = angvel[i, 1]
-        w12 = angvel[i, 2]
-        w20 = angvel[j, 0]
-        w21 = angvel[j, 1]
-        w22 = angvel[j, 2]
-        # w2 x (-r2 n) - w1 x (r1 n)
-        rv0 = (vel[j, 0] - vel[i, 0]) * alpha + (-r2) * (w21 * n2 - w22 * n1) - r1 * (w11 * n2 - w12 * n1)
-        rv1 = (vel[j, 1] - vel[i, 1]) * alpha + (-r2) * (w22 * n0 - w20 * n2) - r1 * (w12 * n0 - w10 * n2)
-        rv2 = (vel[j, 2] - vel[i, 2]) * alpha + (-r2) * (w20 * n1 - w21 * n0) - r1 * (w10 * n1 - w11 * n0)
-        rvn = n0 * rv0 + n1 * rv1 + n2 * rv2
-        rv0 = rv0 - rvn * n0
-        rv1 = rv1 - rvn * n1
-        rv2 = rv2 - rvn * n2
-        # ScGeom::rotate(epsT)
-        e0 = eps_t[c, 0]
-        e1 = eps_t[c, 1]
-        e2 = eps_t[c, 2]
-        c0_ = e1 * ax2 - e2 * ax1
-        c1_ = e2 * ax0 - e0 * ax2
-        c2_ = e0 * ax1 - e1 * ax0
-        e0 -= c0_
-        e1 -= c1_
-        e2 -= c2_
-        c0_ = e1 * tw2 - e2 * tw1
-        c1_ = e2 * tw0 - e0 * tw2
-        c2_ = e0 * tw1 - e1 * tw0
-        e0 -= c0_
-        e1 -= c1_
-        e2 -= c2_
-        l0 = L0[c]
-        inv_l0 = 1.0 / l0
-        f_sh = dt * inv_l0
-        e0 += rv0 * f_sh
-        e1 += rv1 * f_sh
-        e2 += rv2 * f_sh
         eps_t[c, 0] = e0
         eps_t[c, 1] = e1
         eps_t[c, 2] = e2
-        en = (refpd[c] - pd) * inv_l0
         if use_f:  # per-bond strength (Simulation.set_bond_strength); a loop invariant
             fe = f_eps0[c]
             c0_c = c0 * f_c0[c]
@@ -176,8 +126,8 @@ def _contact_pass(C, lo, hi, P, dt, M):
             eps0_c = eps0
             epsf_c = epsf
         r = _cpm_law(en, e0, e1, e2, eps_tpl[c, 0], eps_tpl[c, 1], eps_tpl[c, 2], eps_npl[c],
-                          kappa[c], omega[c], cohesive[c],
-                          E, G, tan_phi, c0_c, eps0_c, epsf_c, eps_soft, rel_kn_soft)
+                     kappa[c], omega[c], cohesive[c],
+                     E, G, tan_phi, c0_c, eps0_c, epsf_c, eps_soft, rel_kn_soft)
         sn = r[0]
         a = area[c]
         # bookkeeping: work of the normal force (trapezoid) and plastic shear dissipation
@@ -197,16 +147,13 @@ def _contact_pass(C, lo, hi, P, dt, M):
             for k in range(8):
                 out[c, k] = 0.0
             continue
-        fn = sn * a
-        fs0 = r[1] * a
-        fs1 = r[2] * a
-        fs2 = r[3] * a
-        out[c, 0] = fn * n0 + fs0
-        out[c, 1] = fn * n1 + fs1
-        out[c, 2] = fn * n2 + fs2
-        out[c, 3] = n1 * fs2 - n2 * fs1
-        out[c, 4] = n2 * fs0 - n0 * fs2
-        out[c, 5] = n0 * fs1 - n1 * fs0
+        f0, f1, f2, f3, f4, f5 = _force_row(sn, r[1], r[2], r[3], a, n0, n1, n2)
+        out[c, 0] = f0
+        out[c, 1] = f1
+        out[c, 2] = f2
+        out[c, 3] = f3
+        out[c, 4] = f4
+        out[c, 5] = f5
         out[c, 6] = r1 - 0.5 * pd
         out[c, 7] = r2 - 0.5 * pd
 
@@ -228,8 +175,9 @@ def _run_steps(n_steps, step0, ctl, P, B, C, M, L, Y):
     after a step that needs a Verlet rebuild).
 
     ``ctl``: :class:`~dem.kernels.state.Controls`; ``P``: the spheres
-    (:class:`~dem.kernels.state.Particles`); ``B``: the bonds, all cohesive, and ``C``: the
-    Verlet candidate contacts (:class:`~dem.kernels.state.Contacts`); ``M``: the material
+    (:class:`~dem.kernels.state.Particles`); ``B``: the bonds, all cohesive
+    (:class:`~dem.kernels.state.BondBlocks`), and ``C``: the Verlet candidate contacts
+    (:class:`~dem.kernels.state.Contacts`); ``M``: the material
     (:class:`~dem.kernels.state.Material`); ``L``: the prescribed groups
     (:class:`~dem.kernels.state.Loading`); ``Y``: the rigid cylinders
     (:class:`~dem.kernels.state.Cylinders`)."""
@@ -272,7 +220,6 @@ def _run_steps(n_steps, step0, ctl, P, B, C, M, L, Y):
     cy_force = Y.force
     cy_torque = Y.torque
     nb = bi.shape[0]
-    nb_tail = _BOND_WAYS * (nb // _BOND_WAYS)
     nc = ci.shape[0]
     ns = pos.shape[0]
     ng = g_period.shape[0]
@@ -286,11 +233,8 @@ def _run_steps(n_steps, step0, ctl, P, B, C, M, L, Y):
             _step_cylinders(pos, vel, angvel, rad, Y.ptr, Y.idx, cy_tab, Y.kind, Y.inertia, Y.dir,
                             Y.pt, Y.pv, step * dt, dt, Y.shear, cy_force, cy_torque, Y.out, Y.travel)
         # ---- contacts
-        # bonds are all cohesive: _BOND_WAYS at a time, the remainder one by one after them
-        if nb >= _BOND_WAYS:
+        if nb > 0:  # the bonds, all cohesive: a block at a time (dem.kernels.bond_blocks)
             _bond_pass(B, P, dt, M)
-        if nb_tail < nb:
-            _contact_pass(B, nb_tail, nb, P, dt, M)
         if nc > 0:
             _contact_pass(C, 0, nc, P, dt, M)
         # ---- spheres: gather (fixed order) + NewtonIntegrator
@@ -416,113 +360,3 @@ def _run_steps(n_steps, step0, ctl, P, B, C, M, L, Y):
         if mx > skin_half2:
             break
     return done
-
-
-# ----------------------------------------------------------------------------------------------
-# _bond_pass: generated from _contact_pass at import
-# ----------------------------------------------------------------------------------------------
-_BOND_PASS2_HEAD = '''"""Generated by dem.kernels.integrate._interleaved_source from _contact_pass; do not edit."""
-import math
-
-import numba
-from numba import prange
-
-from dem.kernels.bond import _cpm_law
-
-
-@numba.njit(cache=True, parallel=True, error_model="numpy")
-def _bond_pass{w}(C, P, dt, M):
-    """_contact_pass for cohesive bonds only (always active), {w} bonds per iteration with their
-    statements interleaved; handles bonds 0 .. {w}*(n//{w})-1 of C."""
-'''
-
-
-def _interleaved_source(module_source: str, ways: int = 2) -> str:
-    """Source of a module defining ``_bond_pass{ways}``, made from :func:`_contact_pass` in
-    ``module_source``: the same unpacking of the records, then the loop body without the
-    branches of non-cohesive contacts, each statement written for bond ``c_a = ways·q``, then
-    for ``c_b = ways·q + 1``, … (local names suffixed ``_a``, ``_b``, …).  The operations of each bond
-    are those of :func:`_contact_pass`, so the results are bit-identical; the two independent
-    dependency chains side by side keep a latency-bound core busy."""
-    import ast
-
-    fn = next(n for n in ast.parse(module_source).body
-              if isinstance(n, ast.FunctionDef) and n.name == "_contact_pass")
-    head = [st for st in fn.body if isinstance(st, ast.Assign)]
-    loop = next(st for st in fn.body if isinstance(st, ast.For))
-    body = []
-    for st in loop.body:
-        txt = ast.unparse(st)
-        if txt.startswith("if not cohesive[c]") or "active[c] = 0" in txt:
-            continue  # activation / erasure of non-cohesive contacts
-        body.append(st)
-    local = {"c"} | {n.id for st in body for n in ast.walk(st)
-                     if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
-
-    class _Rename(ast.NodeTransformer):
-        def __init__(self, suffix):
-            self.suffix = suffix
-
-        def visit_Name(self, node):
-            if node.id in local:
-                return ast.copy_location(ast.Name(id=node.id + self.suffix, ctx=node.ctx), node)
-            return node
-
-    lines = ["    " + ast.unparse(st) for st in head]
-    suffixes = ["_" + chr(ord("a") + k) for k in range(ways)]
-    lines += [f"    for q in prange(ci.shape[0] // {ways}):"]
-    lines += [f"        c{x} = {ways} * q" + (f" + {k}" if k else "") for k, x in enumerate(suffixes)]
-    for st in body:
-        for suffix in suffixes:
-            t = _Rename(suffix).visit(ast.parse(ast.unparse(st)).body[0])
-            lines.extend("        " + ln for ln in ast.unparse(t).split("\n"))
-    return _BOND_PASS2_HEAD.replace("{w}", str(ways)) + "\n".join(lines) + "\n"
-
-
-def _generated_dir() -> Path:
-    """Folder of generated kernel modules: ``$DEM_GENERATED_DIR``, else this package's
-    ``__pycache__/generated`` when writable, else ``~/.cache/concrete-dem/generated``."""
-    env = os.environ.get("DEM_GENERATED_DIR")
-    candidates = [Path(env)] if env else []
-    candidates += [Path(__file__).resolve().parent / "__pycache__" / "generated",
-                   Path.home() / ".cache" / "concrete-dem" / "generated"]
-    for d in candidates:
-        try:
-            d.mkdir(parents=True, exist_ok=True)
-        except OSError:
-            continue
-        if os.access(d, os.W_OK):
-            return d
-    raise OSError(f"no writable folder for generated kernels among {[str(d) for d in candidates]}")
-
-
-def _load_bond_pass(ways: int = 2):
-    """Generate the ``ways``-bond pass (``_bond_pass{ways}``) from this module's source and import it from a file named by
-    the hash of its source (written once, by temp file + rename, so concurrent imports and
-    other source trees never see a partial or foreign file; numba's ``cache=True`` needs the
-    function to live in a file whose content and stamp stay put)."""
-    import hashlib
-    import importlib.util
-    import sys
-    import tempfile
-
-    src = _interleaved_source(Path(__file__).read_text(), ways)
-    tag = hashlib.sha256(src.encode()).hexdigest()[:20]
-    name = f"_bond_pass{ways}_{tag}"
-    path = _generated_dir() / f"{name}.py"
-    if not (path.is_file() and path.read_text() == src):
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=name, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            f.write(src)
-        os.replace(tmp, path)
-    modname = f"dem.kernels._generated.{name}"
-    mod = sys.modules.get(modname)
-    if mod is None:
-        spec = importlib.util.spec_from_file_location(modname, path)
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[modname] = mod
-        spec.loader.exec_module(mod)
-    return getattr(mod, f"_bond_pass{ways}")
-
-
-_bond_pass = _load_bond_pass(_BOND_WAYS)

@@ -8,7 +8,9 @@ not copies: a kernel writing ``P.vel[s, k]`` writes the simulation's array.
 * :class:`Particles` — per sphere (n,) or (n, 3): kinematics, mass, forces, blocked DOFs, the
   Verlet reference positions and the per-sphere energy sums;
 * :class:`Contacts` — per contact (m,) or (m, 3) / (m, 8): the pair, the CPM state, the force
-  row, the per-contact strength factors and the sphere → contact CSR list;
+  row, the per-contact strength factors and the sphere → contact CSR list (Verlet contacts);
+* :class:`BondBlocks` — the cohesive bonds: the pair, the CPM state in blocks
+  (:mod:`dem.kernels.bond_blocks`), the force row and the CSR list;
 * :class:`Material` — the CPM scalars;
 * :class:`Loading` — the speed programs of the prescribed-motion groups;
 * :class:`Cylinders` — the rigid rollers (:mod:`dem.kernels.roller`);
@@ -32,6 +34,11 @@ Particles = namedtuple("Particles", "pos vel angvel rad inv_m inv_i mass inertia
 #: f_eps0, f_c0: (m,) factors on ε0/εf and c0); ptr: (n + 1,), idx: (2 m,) CSR sphere → 2 c + side
 Contacts = namedtuple("Contacts", "i j L0 refpd area nrm eps_t eps_tpl eps_npl eps_n sig_n kappa omega "
                                   "w_n w_pl out cohesive active use_f f_eps0 f_c0 ptr idx")
+
+#: i, j: (m,) int64 spheres; buf: (n_blocks · N_ROWS · BLOCK,) the state, block after block, row
+#: after row (:data:`dem.kernels.bond_blocks.ROWS`); out: (m, 8) as in :class:`Contacts`;
+#: ptr: (n + 1,), idx: (2 m,) CSR sphere → 2 c + side
+BondBlocks = namedtuple("BondBlocks", "i j buf out ptr idx")
 
 #: E, G, c0 [Pa]; tan_phi, eps0, epsf, eps_soft, rel_kn_soft [-]
 Material = namedtuple("Material", "E G tan_phi c0 eps0 epsf eps_soft rel_kn_soft")

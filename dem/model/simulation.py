@@ -41,19 +41,20 @@ them: ``Law2_ScGeom_CpmPhys_Cpm::go`` returns false).
 Time step: ``PWaveTimeStep`` = min over spheres of r / sqrt(E/ρ); ``dt = dt_safety × that``.
 A time step above the P-wave limit is refused with :class:`TimeStepError`.
 
-Speed (measured, reference beam, 1 thread): the contact pass is compute/latency-bound, not
-memory-bound: on the first 3,000 bonds alone (1.1 MB of state, in L2) it costs the same
-~32 ns per bond as on all 30,358 (11 MB); its long dependency chain (sqrt, division, two
-rotations, the law) leaves the core idle.  Bonds therefore go through :func:`dem.kernels.integrate._bond_pass`,
-the same statements for several bonds interleaved (generated from :func:`_contact_pass`'s source at
-import by :func:`dem.kernels.integrate._interleaved_source`, bit-identical).  LLVM's FMA contraction (``fastmath={"contract"}``)
-would save another ~10 % but changes round-off (the reference beam's peak moves by 0.11 %),
-so it is not used.
+Speed: the bonds, nearly all the work, go through :func:`dem.kernels.bond_blocks._bond_pass`,
+which keeps their state in blocks of 64 bonds (one float64 buffer, a contiguous run per state
+variable per block) and runs the kinematics and the elastic trial of the law four bonds per AVX2
+instruction; damage updates, softening and slip, the rare branches, are done one bond at a time
+after.  Every bond goes through the same operations in the same order as in the scalar
+:func:`dem.kernels.integrate._contact_pass` (used for the Verlet contacts), so both give the
+same bits (tests/test_solver.py; ``benchmarks/bench_bond_pass.py`` times both).  LLVM's FMA
+contraction (``fastmath={"contract"}``) is not used: it changes round-off (the reference
+beam's peak moved by 0.11 %).
 
 Per-bond strength (heterogeneity, flaws, pre-damage): :meth:`Simulation.set_bond_strength` gives
 each bond a factor on ε0 (and εf) and one on the cohesion c0, :meth:`Simulation.set_bond_damage`
-an initial damage; the kernels read the factors only once some were set (``use_f``); a run
-without them passes the material's scalars to the law.
+an initial damage; the contact pass reads the factors only once some were set (``use_f``), the
+bond pass always (factors of 1 give the same bits as none).
 
 Public API: :class:`Simulation`; errors :class:`SolverError`, :class:`TimeStepError`.
 """
@@ -64,10 +65,11 @@ import math
 import numba
 import numpy as np
 
+from dem.kernels import bond_blocks as _blocks
 from dem.kernels import roller as _roller
 from dem.kernels.cells import neighbour_pairs
 from dem.kernels.integrate import _run_steps
-from dem.kernels.state import Contacts, Controls, Cylinders, Loading, Material, Particles
+from dem.kernels.state import BondBlocks, Contacts, Controls, Cylinders, Loading, Material, Particles
 from dem.model.cpm import CpmParams, residual_strength
 
 __all__ = ["Simulation", "SolverError", "TimeStepError", "pwave_time_step"]
@@ -89,20 +91,37 @@ def pwave_time_step(radii, young, density) -> float:
 # ----------------------------------------------------------------------------------------------
 # contact sets
 # ----------------------------------------------------------------------------------------------
+def _csr(i, j, n_spheres: int):
+    """CSR list sphere -> contact entries 2 c + side (side 0: the sphere is i, 1: it is j), in a
+    fixed order: (ptr (n + 1,), idx (2 m,))."""
+    m = i.shape[0]
+    sph = np.concatenate([i, j])
+    ent = np.concatenate([2 * np.arange(m, dtype=np.int64), 2 * np.arange(m, dtype=np.int64) + 1])
+    order = np.argsort(sph, kind="stable")
+    ptr = np.zeros(n_spheres + 1, dtype=np.int64)
+    np.cumsum(np.bincount(sph, minlength=n_spheres), out=ptr[1:])
+    return ptr, np.ascontiguousarray(ent[order])
+
+
+def _initial_geometry(i, j, pos, rad):
+    """(L0, refpd, area, nrm) of contacts i–j at the positions ``pos``: L0 = d, refPD = r1 + r2 − d,
+    A = π min(r1, r2)², n = (x2 − x1)/d."""
+    m = i.shape[0]
+    dvec = pos[j] - pos[i]
+    d = np.sqrt(np.einsum("ij,ij->i", dvec, dvec)) if m else np.zeros(0)
+    nrm = np.ascontiguousarray(dvec / d[:, None]) if m else np.zeros((0, 3))
+    return d.copy(), rad[i] + rad[j] - d, math.pi * np.minimum(rad[i], rad[j]) ** 2, nrm
+
+
 class _ContactSet:
-    """Structure-of-arrays storage of contacts (bonds or Verlet candidates), internal indices."""
+    """Structure-of-arrays storage of contacts (bonds or Verlet candidates), internal indices,
+    for the scalar contact pass (:func:`dem.kernels.integrate._contact_pass`)."""
 
     def __init__(self, i, j, pos, rad, cohesive: bool, n_spheres: int):
         m = i.shape[0]
         self.i = np.ascontiguousarray(i, dtype=np.int64)
         self.j = np.ascontiguousarray(j, dtype=np.int64)
-        dvec = pos[self.j] - pos[self.i]
-        d = np.sqrt(np.einsum("ij,ij->i", dvec, dvec)) if m else np.zeros(0)
-        self.L0 = d.copy()
-        self.refpd = rad[self.i] + rad[self.j] - d
-        self.area = math.pi * np.minimum(rad[self.i], rad[self.j]) ** 2
-        self.nrm = dvec / d[:, None] if m else np.zeros((0, 3))
-        self.nrm = np.ascontiguousarray(self.nrm)
+        self.L0, self.refpd, self.area, self.nrm = _initial_geometry(self.i, self.j, pos, rad)
         self.eps_t = np.zeros((m, 3))
         self.eps_tpl = np.zeros((m, 3))
         self.eps_npl = np.zeros(m)
@@ -119,13 +138,7 @@ class _ContactSet:
         self.f_eps0 = np.ones(m)
         self.f_c0 = np.ones(m)
         self.use_f = False  # True once factors were set: the kernels read them
-        # CSR: sphere -> entries 2*c + side (side 0: sphere is i, 1: sphere is j)
-        sph = np.concatenate([self.i, self.j])
-        ent = np.concatenate([2 * np.arange(m, dtype=np.int64), 2 * np.arange(m, dtype=np.int64) + 1])
-        order = np.argsort(sph, kind="stable")
-        self.idx = np.ascontiguousarray(ent[order])
-        self.ptr = np.zeros(n_spheres + 1, dtype=np.int64)
-        np.cumsum(np.bincount(sph, minlength=n_spheres), out=self.ptr[1:])
+        self.ptr, self.idx = _csr(self.i, self.j, n_spheres)
 
     def __len__(self):
         return self.i.shape[0]
@@ -162,6 +175,73 @@ class _ContactSet:
         for name in self._STATE:
             getattr(self, name)[pos[ok]] = getattr(old, name)[act[ok]]
         return int(np.count_nonzero(~ok))
+
+
+class _BondSet:
+    """The cohesive bonds, their state in blocks for the SIMD bond pass
+    (:mod:`dem.kernels.bond_blocks`: ``buf`` of shape (n_blocks, N_ROWS, BLOCK), padded).
+
+    The state variables read as (m,) or (m, 3) arrays under the names of :class:`_ContactSet`
+    (``kappa``, ``nrm``, …); they are read-only copies, so an in-place write fails loudly;
+    :meth:`set` writes one.  ``out`` (the force rows) is a plain (m, 8) array, as for contacts."""
+
+    _VEC = {"nrm": ("nrm0", "nrm1", "nrm2"), "eps_t": ("eps_t0", "eps_t1", "eps_t2"),
+            "eps_tpl": ("eps_tpl0", "eps_tpl1", "eps_tpl2")}
+    _ROW = {name: k for k, name in enumerate(_blocks.ROWS)}
+
+    def __init__(self, i, j, pos, rad, n_spheres: int):
+        m = i.shape[0]
+        self.i = np.ascontiguousarray(i, dtype=np.int64)
+        self.j = np.ascontiguousarray(j, dtype=np.int64)
+        self.m = m
+        nblk = -(-m // _blocks.BLOCK)
+        self.buf = np.zeros((nblk, _blocks.N_ROWS, _blocks.BLOCK))
+        L0, refpd, area, nrm = _initial_geometry(self.i, self.j, pos, rad)
+        self.set("L0", L0)
+        self.set("inv_L0", 1.0 / L0)  # the law's 1/L0, the same bits as dividing in the kernel
+        self.set("refpd", refpd)
+        self.set("area", area)
+        self.set("nrm", nrm)
+        self.set("f_eps0", np.ones(m))
+        self.set("f_c0", np.ones(m))
+        self.out = np.zeros((m, 8))
+        self.cohesive = np.ones(m, dtype=np.bool_)
+        self.active = np.ones(m, dtype=np.int8)
+        self.use_f = False  # set by Simulation.set_bond_strength; the block kernel always reads the factors
+        self.ptr, self.idx = _csr(self.i, self.j, n_spheres)
+
+    def __len__(self):
+        return self.m
+
+    def _row(self, name):
+        a = self.buf[:, self._ROW[name], :].reshape(-1)[:self.m]
+        a.flags.writeable = False
+        return a
+
+    def __getattr__(self, name):
+        if name in self._VEC:
+            a = np.stack([self._row(r) for r in self._VEC[name]], axis=1)
+            a.flags.writeable = False
+            return a
+        if name in self._ROW:
+            return self._row(name)
+        raise AttributeError(name)
+
+    def set(self, name: str, values):
+        """Write a state variable: (m,) values, or (m, 3) for nrm, eps_t, eps_tpl."""
+        v = np.asarray(values, dtype=np.float64)
+        if name in self._VEC:
+            for k, r in enumerate(self._VEC[name]):
+                self.set(r, v[:, k])
+            return
+        nblk, _, bs = self.buf.shape
+        row = np.zeros(nblk * bs)
+        row[:self.m] = v
+        self.buf[:, self._ROW[name], :] = row.reshape(nblk, bs)
+
+    def record(self) -> BondBlocks:
+        """The arrays as a :class:`dem.kernels.state.BondBlocks` record (references, not copies)."""
+        return BondBlocks(self.i, self.j, self.buf.reshape(-1), self.out, self.ptr, self.idx)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -253,7 +333,7 @@ class Simulation:
         self.step_count = 0
 
         pairs = neighbour_pairs(self.pos, self.rad, factor=params.interaction_radius)
-        self.bonds = _ContactSet(pairs[:, 0], pairs[:, 1], self.pos, self.rad, True, n)
+        self.bonds = _BondSet(pairs[:, 0], pairs[:, 1], self.pos, self.rad, n)
         self._bond_keys = self.bonds.i * n + self.bonds.j  # sorted (pairs are lexicographic)
         self.skin = 0.2 * float(self.rad.min()) if skin is None else float(skin)
         if not self.skin > 0:
@@ -318,7 +398,7 @@ class Simulation:
                 raise SolverError(f"set_bond_strength: {name}[{k}] = {f[k]!r}; factors must be finite and > 0")
             new[attr] = f
         for attr, f in new.items():
-            getattr(self.bonds, attr)[:] = f
+            self.bonds.set(attr, f)
         self.bonds.use_f = eps0_factor is not None or sigma_t_factor is not None
         return self
 
@@ -357,8 +437,12 @@ class Simulation:
             hi = np.where(up, mid, hi)
             lo = np.where(up, lo, mid)
         kap = np.exp(0.5 * (lo + hi))
-        b.kappa[sel] = np.maximum(b.kappa[sel], kap[sel])
-        b.omega[sel] = 1.0 - (e0[sel] / b.kappa[sel]) * np.exp(-(b.kappa[sel] - e0[sel]) / ef[sel])
+        kappa = b.kappa.copy()
+        omega = b.omega.copy()
+        kappa[sel] = np.maximum(kappa[sel], kap[sel])
+        omega[sel] = 1.0 - (e0[sel] / kappa[sel]) * np.exp(-(kappa[sel] - e0[sel]) / ef[sel])
+        b.set("kappa", kappa)
+        b.set("omega", omega)
         return self
 
     # ---------------------------------------------------------------- rigid cylinders

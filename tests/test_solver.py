@@ -293,7 +293,7 @@ def test_block_bond_kernel_equals_the_scalar_contact_pass_bit_for_bit(eps_soft):
     from dem.kernels.integrate import _contact_pass
     from dem.model.simulation import _ContactSet
 
-    pos, rad = lattice(7, 5, 4, jitter=0.15 * R, seed=7)
+    pos, rad = lattice(12, 9, 8, jitter=0.15 * R, seed=7)
     sim = Simulation(pos, rad, P, threads=1)
     b = sim.bonds
     nb = len(b)

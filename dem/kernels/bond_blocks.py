@@ -36,8 +36,9 @@ from numba import prange
 from dem.kernels.bond import _cpm_stresses, _needs_return, _normal_stress, _omega, _shear_trial, _strain_history
 from dem.kernels.scgeom import _force_row, _kinematics
 
-#: bonds per block (benchmarks/bench_bond_pass.py --block measures others)
-BLOCK = 64
+#: bonds per block: rows of 3 KB (not a multiple of 4 KB: rows 4 KB apart alias in the L1 cache);
+#: on the 39,271-sphere beam 384 took 35 ns per bond on one thread against 48 for 64 and 74 for 512
+BLOCK = 384
 
 #: state rows of a block: normal (3), εT (3), εTpl (3), L0, 1/L0, refPD, εNpl, κ, ω, area,
 #: σN, εN, the per-bond factors on ε0/εf and c0, work of the normal force, plastic dissipation

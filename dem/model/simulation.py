@@ -42,7 +42,7 @@ Time step: ``PWaveTimeStep`` = min over spheres of r / sqrt(E/ρ); ``dt = dt_saf
 A time step above the P-wave limit is refused with :class:`TimeStepError`.
 
 Speed: the bonds, nearly all the work, go through :func:`dem.kernels.bond_blocks._bond_pass`,
-which keeps their state in blocks of 64 bonds (one float64 buffer, a contiguous run per state
+which keeps their state in blocks of 384 bonds (one float64 buffer, a contiguous run per state
 variable per block) and runs the kinematics and the elastic trial of the law four bonds per AVX2
 instruction; damage updates, softening and slip, the rare branches, are done one bond at a time
 after.  Every bond goes through the same operations in the same order as in the scalar

@@ -163,3 +163,19 @@ def _bond_law_many(eps_n, eps_t, eps_tpl, eps_npl, kappa, omega, cohesive,
         eps_npl[k] = r[7]
         kappa[k] = r[8]
         omega[k] = r[9]
+
+
+@numba.njit(**_INLINE)
+def _elastic_energy(sig_n, eps_n, omega, area, L0, f0, f1, f2, n0, n1, n2, E, G):
+    """YADE's elastic energy of one active contact, (normal, shear) [J]: ½ FN²/((1 − ω⁺) kN) with
+    ω⁺ = ω in tension, 0 in compression (0 when fully damaged), and ½ |FS|²/kS, where
+    kN = A E/L0, kS = A G/L0, FN = σN A and FS = f − FN n from the force row f."""
+    kn = area * E / L0
+    ks = area * G / L0
+    fn = sig_n * area
+    s0 = f0 - fn * n0
+    s1 = f1 - fn * n1
+    s2 = f2 - fn * n2
+    soft = 1.0 - (omega if eps_n > 0 else 0.0)
+    en = 0.5 * fn * fn / (soft * kn) if soft > 0 else 0.0
+    return en, 0.5 * (s0 * s0 + s1 * s1 + s2 * s2) / ks

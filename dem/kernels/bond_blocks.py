@@ -33,7 +33,8 @@ import numba
 import numpy as np
 from numba import prange
 
-from dem.kernels.bond import _cpm_stresses, _needs_return, _normal_stress, _omega, _shear_trial, _strain_history
+from dem.kernels.bond import (_cpm_stresses, _elastic_energy, _needs_return, _normal_stress, _omega, _shear_trial,
+                              _strain_history)
 from dem.kernels.scgeom import _force_row, _kinematics
 
 #: bonds per block: rows of 3 KB (not a multiple of 4 KB: rows 4 KB apart alias in the L1 cache);
@@ -191,3 +192,26 @@ def _bond_pass(B, P, dt, M):
             c = lo + t
             for k in range(8):
                 out[c, k] = X[(_F0 + k) * BLOCK + t]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _bond_energies(B, E, G):
+    """Sums over the bonds of ``B`` [J]: (normal elastic, shear elastic, work of the normal force,
+    plastic dissipation), :func:`dem.kernels.bond._elastic_energy` per bond."""
+    S = B.buf
+    out = B.out
+    n = B.i.shape[0]
+    en_sum = 0.0
+    es_sum = 0.0
+    wn_sum = 0.0
+    wp_sum = 0.0
+    for c in range(n):
+        o = (c // BLOCK) * (N_ROWS * BLOCK) + c % BLOCK
+        en, es = _elastic_energy(S[o + _SG * BLOCK], S[o + _EN * BLOCK], S[o + _OM * BLOCK], S[o + _AR * BLOCK],
+                                 S[o + _L0 * BLOCK], out[c, 0], out[c, 1], out[c, 2],
+                                 S[o + _O0 * BLOCK], S[o + _O1 * BLOCK], S[o + _O2 * BLOCK], E, G)
+        en_sum += en
+        es_sum += es
+        wn_sum += S[o + _WN * BLOCK]
+        wp_sum += S[o + _WP * BLOCK]
+    return en_sum, es_sum, wn_sum, wp_sum

@@ -22,7 +22,7 @@ import numba
 import numpy as np
 from numba import prange
 
-from dem.kernels.bond import _cpm_law
+from dem.kernels.bond import _cpm_law, _elastic_energy
 from dem.kernels.bond_blocks import _bond_pass
 from dem.kernels.roller import _step_cylinders
 from dem.kernels.scgeom import _force_row, _kinematics
@@ -157,6 +157,27 @@ def _contact_pass(C, lo, hi, P, dt, M):
         out[c, 6] = r1 - 0.5 * pd
         out[c, 7] = r2 - 0.5 * pd
 
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _contact_energies(C, E, G):
+    """Sums over the active contacts of ``C`` [J]: (normal elastic, shear elastic, work of the
+    normal force, plastic dissipation), :func:`dem.kernels.bond._elastic_energy` per contact."""
+    en_sum = 0.0
+    es_sum = 0.0
+    wn_sum = 0.0
+    wp_sum = 0.0
+    out = C.out
+    nrm = C.nrm
+    for c in range(C.i.shape[0]):
+        if C.active[c]:
+            en, es = _elastic_energy(C.sig_n[c], C.eps_n[c], C.omega[c], C.area[c], C.L0[c], out[c, 0], out[c, 1],
+                                     out[c, 2], nrm[c, 0], nrm[c, 1], nrm[c, 2], E, G)
+            en_sum += en
+            es_sum += es
+        wn_sum += C.w_n[c]
+        wp_sum += C.w_pl[c]
+    return en_sum, es_sum, wn_sum, wp_sum
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -68,7 +68,8 @@ import numpy as np
 from dem.kernels import bond_blocks as _blocks
 from dem.kernels import roller as _roller
 from dem.kernels.cells import neighbour_pairs
-from dem.kernels.integrate import _run_steps
+from dem.kernels.bond_blocks import _bond_energies
+from dem.kernels.integrate import _contact_energies, _run_steps
 from dem.kernels.state import BondBlocks, Contacts, Controls, Cylinders, Loading, Material, Particles
 from dem.model.cpm import CpmParams, residual_strength
 
@@ -731,25 +732,10 @@ class Simulation:
         w = self.angvel - np.where(free_r, 0.5 * self.dt * self.torque * self.inv_i[:, None], 0.0)
         ek = 0.5 * float(np.sum(self.mass * np.einsum("ij,ij->i", v, v))
                          + np.sum(self.inertia * np.einsum("ij,ij->i", w, w)))
-        el = 0.0
-        eln = 0.0
-        wn = 0.0
-        wpl = 0.0
-        for s in (self.bonds, self.cands):
-            if len(s) == 0:
-                continue
-            act = s.active.astype(bool)
-            kn = s.area * self.params.young / s.L0
-            ks = s.area * self.params.shear_modulus / s.L0
-            fn = s.sig_n * s.area
-            fs = s.out[:, :3] - fn[:, None] * s.nrm
-            soft = 1.0 - np.where(s.eps_n > 0, s.omega, 0.0)
-            en = np.where(act & (soft > 0), 0.5 * fn * fn / (np.where(soft > 0, soft, 1.0) * kn), 0.0)
-            es = np.where(act, 0.5 * np.einsum("ij,ij->i", fs, fs) / ks, 0.0)
-            el += float(en.sum() + es.sum())
-            if s is self.bonds:
-                eln += float(en.sum())
-                wn += float(s.w_n.sum())
-            wpl += float(s.w_pl.sum())
+        E, G = self.params.young, self.params.shear_modulus
+        eln, esb, wn, wpl = _bond_energies(self.bonds.record(), E, G) if self.n_bonds else (0.0, 0.0, 0.0, 0.0)
+        enc, esc, _, wplc = _contact_energies(self.cands.record(), E, G) if len(self.cands) else (0.0, 0.0, 0.0, 0.0)
+        el = eln + esb + enc + esc
+        wpl += wplc
         return dict(kinetic=ek, elastic=el, damage=wn - eln, plastic=wpl,
                     damping=float(self.w_damp.sum()), external=float(self.w_ext.sum()))

@@ -55,6 +55,17 @@ N_ROWS = len(ROWS)
 _N_WORK = 26
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _put_force_row(X, t, f0, f1, f2, f3, f4, f5):
+    """Bond ``t``'s force and n × σT A into the work rows F0 … F5 of its block."""
+    X[_F0 * BLOCK + t] = f0
+    X[_F1 * BLOCK + t] = f1
+    X[_F2 * BLOCK + t] = f2
+    X[_F3 * BLOCK + t] = f3
+    X[_F4 * BLOCK + t] = f4
+    X[_F5 * BLOCK + t] = f5
+
+
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _bond_pass(B, P, dt, M):
     """Geometry + CPM law + force row of every bond of ``B``
@@ -153,12 +164,7 @@ def _bond_pass(B, P, dt, M):
             X[_RET * BLOCK + t] = 1.0 if ret else 0.0
             f0, f1, f2, f3, f4, f5 = _force_row(sn, s0, s1, s2, a, W[_O0 * BLOCK + t], W[_O1 * BLOCK + t],
                                                 W[_O2 * BLOCK + t])
-            X[_F0 * BLOCK + t] = f0
-            X[_F1 * BLOCK + t] = f1
-            X[_F2 * BLOCK + t] = f2
-            X[_F3 * BLOCK + t] = f3
-            X[_F4 * BLOCK + t] = f4
-            X[_F5 * BLOCK + t] = f5
+            _put_force_row(X, t, f0, f1, f2, f3, f4, f5)
         # 5. softening and slip
         for t in range(m):
             if X[_RET * BLOCK + t] != 0.0:
@@ -181,12 +187,7 @@ def _bond_pass(B, P, dt, M):
                     W[_WP * BLOCK + t] += math.sqrt(s0 * s0 + s1 * s1 + s2 * s2) * dpl * a * l0
                 f0, f1, f2, f3, f4, f5 = _force_row(sn, s0, s1, s2, a, W[_O0 * BLOCK + t], W[_O1 * BLOCK + t],
                                                     W[_O2 * BLOCK + t])
-                X[_F0 * BLOCK + t] = f0
-                X[_F1 * BLOCK + t] = f1
-                X[_F2 * BLOCK + t] = f2
-                X[_F3 * BLOCK + t] = f3
-                X[_F4 * BLOCK + t] = f4
-                X[_F5 * BLOCK + t] = f5
+                _put_force_row(X, t, f0, f1, f2, f3, f4, f5)
         # 6. force rows
         for t in range(m):
             c = lo + t

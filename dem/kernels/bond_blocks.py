@@ -53,6 +53,7 @@ N_ROWS = len(ROWS)
 (_DX, _DY, _DZ, _DV0, _DV1, _DV2, _W10, _W11, _W12, _W20, _W21, _W22, _R1, _R2,
  _ENW, _XX, _GR, _RET, _F0, _F1, _F2, _F3, _F4, _F5, _F6, _F7) = range(26)
 _N_WORK = 26
+_U1, _U2, _U3 = np.uint64(1), np.uint64(2), np.uint64(3)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -81,6 +82,9 @@ def _bond_pass(B, P, dt, M):
     vel = P.vel
     angvel = P.angvel
     rad = P.rad
+    pos_f = pos.reshape(-1)
+    vel_f = vel.reshape(-1)
+    angvel_f = angvel.reshape(-1)
     E = M.E
     G = M.G
     tan_phi = M.tan_phi
@@ -96,25 +100,29 @@ def _bond_pass(B, P, dt, M):
         m = min(BLOCK, n - lo)
         W = S[b * (N_ROWS * BLOCK):(b + 1) * (N_ROWS * BLOCK)]
         X = np.empty(_N_WORK * BLOCK)
-        # 1. gather
+        # 1. gather (unsigned indices into flat views: numba adds no negative-index wrap-around
+        # for them, which measured 5-7 % of the pass)
+        cib = ci[lo:lo + m]
+        cjb = cj[lo:lo + m]
         for t in range(m):
-            c = lo + t
-            i = ci[c]
-            j = cj[c]
-            X[_DX * BLOCK + t] = pos[j, 0] - pos[i, 0]
-            X[_DY * BLOCK + t] = pos[j, 1] - pos[i, 1]
-            X[_DZ * BLOCK + t] = pos[j, 2] - pos[i, 2]
-            X[_DV0 * BLOCK + t] = vel[j, 0] - vel[i, 0]
-            X[_DV1 * BLOCK + t] = vel[j, 1] - vel[i, 1]
-            X[_DV2 * BLOCK + t] = vel[j, 2] - vel[i, 2]
-            X[_W10 * BLOCK + t] = angvel[i, 0]
-            X[_W11 * BLOCK + t] = angvel[i, 1]
-            X[_W12 * BLOCK + t] = angvel[i, 2]
-            X[_W20 * BLOCK + t] = angvel[j, 0]
-            X[_W21 * BLOCK + t] = angvel[j, 1]
-            X[_W22 * BLOCK + t] = angvel[j, 2]
-            X[_R1 * BLOCK + t] = rad[i]
-            X[_R2 * BLOCK + t] = rad[j]
+            si = np.uint64(cib[t])
+            sj = np.uint64(cjb[t])
+            i = _U3 * si
+            j = _U3 * sj
+            X[_DX * BLOCK + t] = pos_f[j] - pos_f[i]
+            X[_DY * BLOCK + t] = pos_f[j + _U1] - pos_f[i + _U1]
+            X[_DZ * BLOCK + t] = pos_f[j + _U2] - pos_f[i + _U2]
+            X[_DV0 * BLOCK + t] = vel_f[j] - vel_f[i]
+            X[_DV1 * BLOCK + t] = vel_f[j + _U1] - vel_f[i + _U1]
+            X[_DV2 * BLOCK + t] = vel_f[j + _U2] - vel_f[i + _U2]
+            X[_W10 * BLOCK + t] = angvel_f[i]
+            X[_W11 * BLOCK + t] = angvel_f[i + _U1]
+            X[_W12 * BLOCK + t] = angvel_f[i + _U2]
+            X[_W20 * BLOCK + t] = angvel_f[j]
+            X[_W21 * BLOCK + t] = angvel_f[j + _U1]
+            X[_W22 * BLOCK + t] = angvel_f[j + _U2]
+            X[_R1 * BLOCK + t] = rad[si]
+            X[_R2 * BLOCK + t] = rad[sj]
         # 2. kinematics, strain history
         for t in range(m):
             n0, n1, n2, pd, e0, e1, e2, en = _kinematics(
@@ -188,11 +196,17 @@ def _bond_pass(B, P, dt, M):
                 f0, f1, f2, f3, f4, f5 = _force_row(sn, s0, s1, s2, a, W[_O0 * BLOCK + t], W[_O1 * BLOCK + t],
                                                     W[_O2 * BLOCK + t])
                 _put_force_row(X, t, f0, f1, f2, f3, f4, f5)
-        # 6. force rows
+        # 6. force rows (a view of the block's rows: no wrap-around on its indices either)
+        ob = out[lo:lo + m]
         for t in range(m):
-            c = lo + t
-            for k in range(8):
-                out[c, k] = X[(_F0 + k) * BLOCK + t]
+            ob[t, 0] = X[_F0 * BLOCK + t]
+            ob[t, 1] = X[_F1 * BLOCK + t]
+            ob[t, 2] = X[_F2 * BLOCK + t]
+            ob[t, 3] = X[_F3 * BLOCK + t]
+            ob[t, 4] = X[_F4 * BLOCK + t]
+            ob[t, 5] = X[_F5 * BLOCK + t]
+            ob[t, 6] = X[_F6 * BLOCK + t]
+            ob[t, 7] = X[_F7 * BLOCK + t]
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -18,7 +18,8 @@ vectorised):
   SIMD lanes and the rare returns one by one;
 * :func:`_cpm_stresses` — the stresses with every return, and :func:`_cpm_law` — the whole law
   of one contact (history, damage, stresses), used by the contact pass of
-  :mod:`dem.kernels.integrate` and by :func:`_bond_law_many`.
+  :mod:`dem.kernels.integrate` and by :func:`_bond_law_many`;
+* :func:`_normal_work`, :func:`_slip_work`, :func:`_elastic_energy` — the energy bookkeeping.
 
 The pieces do the same floating-point operations in the same order wherever they are used, so
 the block kernel and the contact pass give the same bits (tests/test_solver.py).
@@ -163,6 +164,18 @@ def _bond_law_many(eps_n, eps_t, eps_tpl, eps_npl, kappa, omega, cohesive,
         eps_npl[k] = r[7]
         kappa[k] = r[8]
         omega[k] = r[9]
+
+
+@numba.njit(**_INLINE)
+def _normal_work(w_n, sig_old, sig_n, eps_n, eps_old, area, L0):
+    """The work of the normal force so far [J], with this step's increment by the trapezoid rule."""
+    return w_n + 0.5 * (sig_old + sig_n) * (eps_n - eps_old) * area * L0
+
+
+@numba.njit(**_INLINE)
+def _slip_work(w_pl, s0, s1, s2, dpl, area, L0):
+    """The plastic shear dissipation so far [J], with this step's |σT| |ΔεTpl| A L0."""
+    return w_pl + math.sqrt(s0 * s0 + s1 * s1 + s2 * s2) * dpl * area * L0
 
 
 @numba.njit(**_INLINE)

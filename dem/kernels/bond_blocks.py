@@ -8,7 +8,7 @@ In a block every variable is a contiguous run of BLOCK doubles at a distance fro
 known at compile time, so LLVM can prove the loops free of aliasing and vectorise them (AVX2:
 four bonds per instruction) without run-time checks.  The per-sphere quantities a bond needs
 are gathered first into a small work array, and the force rows are written last into the
-``(n, 8)`` array the sphere pass reads (one cache line per bond there).
+``(m, 8)`` array the sphere pass reads (one contiguous row of 8 doubles per bond).
 
 One block, in order:
 
@@ -27,14 +27,12 @@ give the same bits (tests/test_solver.py), whatever the block size or thread cou
 """
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 from numba import prange
 
-from dem.kernels.bond import (_cpm_stresses, _elastic_energy, _needs_return, _normal_stress, _omega, _shear_trial,
-                              _strain_history)
+from dem.kernels.bond import (_cpm_stresses, _elastic_energy, _needs_return, _normal_stress, _normal_work, _omega,
+                              _shear_trial, _slip_work, _strain_history)
 from dem.kernels.scgeom import _force_row, _kinematics
 
 #: bonds per block: rows of 3 KB (not a multiple of 4 KB: rows 4 KB apart alias in the L1 cache);
@@ -165,7 +163,7 @@ def _bond_pass(B, P, dt, M):
             sg_old = W[_SG * BLOCK + t]
             en_old = W[_EN * BLOCK + t]
             wn = W[_WN * BLOCK + t]
-            wn_new = wn + 0.5 * (sg_old + sn) * (en - en_old) * a * W[_L0 * BLOCK + t]
+            wn_new = _normal_work(wn, sg_old, sn, en, en_old, a, W[_L0 * BLOCK + t])
             W[_WN * BLOCK + t] = wn if ret else wn_new
             W[_SG * BLOCK + t] = sg_old if ret else sn
             W[_EN * BLOCK + t] = en_old if ret else en
@@ -184,7 +182,7 @@ def _bond_pass(B, P, dt, M):
                     W[_E0 * BLOCK + t], W[_E1 * BLOCK + t], W[_E2 * BLOCK + t],
                     W[_P0 * BLOCK + t], W[_P1 * BLOCK + t], W[_P2 * BLOCK + t], W[_NPL * BLOCK + t],
                     E, G, tan_phi, c0 * W[_FC * BLOCK + t], eps_soft, rel_kn_soft)
-                W[_WN * BLOCK + t] += 0.5 * (W[_SG * BLOCK + t] + sn) * (en - W[_EN * BLOCK + t]) * a * l0
+                W[_WN * BLOCK + t] = _normal_work(W[_WN * BLOCK + t], W[_SG * BLOCK + t], sn, en, W[_EN * BLOCK + t], a, l0)
                 W[_SG * BLOCK + t] = sn
                 W[_EN * BLOCK + t] = en
                 W[_P0 * BLOCK + t] = p0
@@ -192,7 +190,7 @@ def _bond_pass(B, P, dt, M):
                 W[_P2 * BLOCK + t] = p2
                 W[_NPL * BLOCK + t] = enpl
                 if dpl > 0.0:
-                    W[_WP * BLOCK + t] += math.sqrt(s0 * s0 + s1 * s1 + s2 * s2) * dpl * a * l0
+                    W[_WP * BLOCK + t] = _slip_work(W[_WP * BLOCK + t], s0, s1, s2, dpl, a, l0)
                 f0, f1, f2, f3, f4, f5 = _force_row(sn, s0, s1, s2, a, W[_O0 * BLOCK + t], W[_O1 * BLOCK + t],
                                                     W[_O2 * BLOCK + t])
                 _put_force_row(X, t, f0, f1, f2, f3, f4, f5)

@@ -22,7 +22,7 @@ import numba
 import numpy as np
 from numba import prange
 
-from dem.kernels.bond import _cpm_law, _elastic_energy
+from dem.kernels.bond import _cpm_law, _elastic_energy, _normal_work, _slip_work
 from dem.kernels.bond_blocks import _bond_pass
 from dem.kernels.roller import _step_cylinders
 from dem.kernels.scgeom import _force_row, _kinematics
@@ -131,7 +131,7 @@ def _contact_pass(C, lo, hi, P, dt, M):
         sn = r[0]
         a = area[c]
         # bookkeeping: work of the normal force (trapezoid) and plastic shear dissipation
-        w_n[c] += 0.5 * (sig_n[c] + sn) * (en - eps_n[c]) * a * l0
+        w_n[c] = _normal_work(w_n[c], sig_n[c], sn, en, eps_n[c], a, l0)
         sig_n[c] = sn
         eps_n[c] = en
         eps_tpl[c, 0] = r[4]
@@ -141,7 +141,7 @@ def _contact_pass(C, lo, hi, P, dt, M):
         kappa[c] = r[8]
         omega[c] = r[9]
         if r[10] > 0.0:
-            w_pl[c] += math.sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3]) * r[10] * a * l0
+            w_pl[c] = _slip_work(w_pl[c], r[1], r[2], r[3], r[10], a, l0)
         if (not cohesive[c]) and en > 0.0:  # non-cohesive contact in tension: erased in YADE
             active[c] = 0
             for k in range(8):

@@ -208,7 +208,6 @@ class _BondSet:
         self.out = np.zeros((m, 8))
         self.cohesive = np.ones(m, dtype=np.bool_)
         self.active = np.ones(m, dtype=np.int8)
-        self.use_f = False  # set by Simulation.set_bond_strength; the block kernel always reads the factors
         self.ptr, self.idx = _csr(self.i, self.j, n_spheres)
 
     def __len__(self):
@@ -400,7 +399,6 @@ class Simulation:
             new[attr] = f
         for attr, f in new.items():
             self.bonds.set(attr, f)
-        self.bonds.use_f = eps0_factor is not None or sigma_t_factor is not None
         return self
 
     @property

@@ -275,8 +275,9 @@ def test_every_rule_reads_its_threads_and_resources_from_the_one_table(rules):
     # and the check fails on a DEM rule with no declared memory, or a table that disagrees with a rule
     no_mem = {**table, "flexure": {k: v for k, v in table["flexure"].items() if k != "mem_mb"}}
     assert _resource_problems(rules, no_mem) == ["flexure: mem_mb not declared in the table (>= 500)"]
-    other = {**table, "mix_beam": {**table["mix_beam"], "threads": 1}}
-    assert _resource_problems(rules, other) == ["mix_beam: threads 2 != the table's 1"]
+    t = table["mix_beam"]["threads"]
+    other = {**table, "mix_beam": {**table["mix_beam"], "threads": t + 1}}
+    assert _resource_problems(rules, other) == [f"mix_beam: threads {t} != the table's {t + 1}"]
     no_bench = {**rules, "flexure": {**rules["flexure"], "benchmark": None}}
     assert _resource_problems(no_bench, table) == ["flexure: no benchmark file (None)"]
 
@@ -300,7 +301,7 @@ def test_profiles_do_not_declare_resources_again(profile):
 
 def test_mix_beam_rule_declares_its_resources(rules):
     r = rules["mix_beam"]
-    assert r["solver"] and r["cores"] == 2 and r["mem_mb"] == 2000
+    assert r["solver"] and r["cores"] == 1 and r["mem_mb"] == 2000  # one thread a solve (workflow/resources.yaml)
 
 
 def test_slurm_profile_is_valid_snakemake_options(tmp_path):

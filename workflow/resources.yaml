@@ -7,22 +7,28 @@
 # about 200 MiB (results/logs/flexure_uniform_seed1.log); 4x headroom for the memory, about 20x for
 # the time (first-call compilation, slower nodes); the calibration runs about 19 virtual tests.
 # The benchmark files results/benchmarks/{rule}/*.tsv (shown in the report) give the measured figures.
+# One thread per DEM solve: on 2 cores two one-thread solves side by side do more work than one
+# solve on two threads (the 535 mm beams: 1.47-1.51 ms a step each, against 0.91 ms on two
+# threads).  Measured: the 12 fitted_flexure jobs took 93.4 s against 128.6 s with 2 threads each,
+# the same peaks to the last bit (`snakemake --cores 2 --forcerun fitted_flexure --until
+# fitted_flexure`, with and without `--set-threads fitted_flexure=2`).  On a cluster, where a job
+# gets its own node share, `--set-threads RULE=N` gives a solve more threads.
 # local: true -- a cluster executor (SLURM, Kubernetes) runs the rule on the submitting host
 # (Snakemake's localrules): light stages of a second or two, for which a cluster job's submission
 # and start-up (two Snakemake start-ups, about 10 s) would cost more than the work.
 
 # DEM solves and packings
-calibration:         {threads: 2, mem_mb: 2000, runtime: 60}
-flexure:             {threads: 2, mem_mb: 2000, runtime: 30}
-prediction:          {threads: 2, mem_mb: 2000, runtime: 30}
-fitted_flexure:      {threads: 2, mem_mb: 2000, runtime: 30}
-mix_beam:            {threads: 2, mem_mb: 2000, runtime: 30}
-grading_calibration: {threads: 2, mem_mb: 2000, runtime: 60}
+calibration:         {threads: 1, mem_mb: 2000, runtime: 60}
+flexure:             {threads: 1, mem_mb: 2000, runtime: 30}
+prediction:          {threads: 1, mem_mb: 2000, runtime: 30}
+fitted_flexure:      {threads: 1, mem_mb: 2000, runtime: 30}
+mix_beam:            {threads: 1, mem_mb: 2000, runtime: 30}
+grading_calibration: {threads: 1, mem_mb: 2000, runtime: 60}
 grading_packing:     {threads: 1, mem_mb: 1000, runtime: 15}
 packing:             {threads: 1, mem_mb: 1000, runtime: 15}
 specimen_packing:    {threads: 1, mem_mb: 1000, runtime: 15}
-diagnosis:           {threads: 2, mem_mb: 2000, runtime: 60}   # --simulator dem re-runs the beam per refit
-predict:             {threads: 2, mem_mb: 4000, runtime: 120}  # GF calibration + the record's beam per seed
+diagnosis:           {threads: 1, mem_mb: 2000, runtime: 60}   # --simulator dem re-runs the beam per refit
+predict:             {threads: 1, mem_mb: 4000, runtime: 120}  # GF calibration + the record's beam per seed
 # stages that read stage files, sieve tables or records; light
 gradation:           {threads: 1, mem_mb: 1000, runtime: 15, local: true}
 gradation_combined:  {threads: 1, mem_mb: 1000, runtime: 15, local: true}

@@ -45,3 +45,4 @@ diagnosis:
 predict:
   records_dir: .test/data/records   # tiny_notched: a small notched beam, geometry only (no curve)
   softening: false                  # the calibration's rel_ductility (the GF calibration: tests/)
+  seeds: 1                          # one packing seed keeps the smoke run short (the default is 3)

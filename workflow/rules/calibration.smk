@@ -48,6 +48,8 @@ rule calibration:
         tol=CAL["tol"],
         platens=CAL.get("platens", "fixed"),
     threads: threads_of("calibration")
+    # every prediction, fitted beam and the Hoover prediction wait for it: first on the critical path
+    priority: 30
     resources:
         **resources_of("calibration"),
     benchmark:

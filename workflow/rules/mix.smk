@@ -258,6 +258,8 @@ rule grading_calibration:
         solid_fraction=MIXCFG.get("solid_fraction"),
         disc_mm=MIXCFG.get("disc_mm"),
     threads: threads_of("grading_calibration")
+    # the mix beams of its grading wait for it
+    priority: 20
     resources:
         **resources_of("grading_calibration"),
     benchmark:

@@ -7,7 +7,7 @@
 # config (all optional):
 #   predict:
 #     records_dir: data/records
-#     seeds: 1                # packing seeds 1..N
+#     seeds: 3                # packing seeds 1..N (one seed hides the scatter: B93 seed 1 -7.3 %, seeds 1-3 -10.7 +- 3.3 %)
 #     calibrate_on: {}        # record -> [records whose curves calibrate its softening]
 #     particle_mm: null       # sphere diameter (null: from the record's max_aggregate_mm)
 #     softening: true         # calibrate rel_ductility to the record's GF first (--no-softening)
@@ -56,10 +56,13 @@ rule predict:
         record_dir=lambda wc: os.path.join(PREDICT_RECORDS, wc.record),
         calibrate_on=lambda wc: [os.path.join(PREDICT_RECORDS, n)
                                  for n in (PREDICT.get("calibrate_on") or {}).get(wc.record, [])],
-        seeds=int(PREDICT.get("seeds", 1)),
+        seeds=int(PREDICT.get("seeds", 3)),
         particle_mm=PREDICT.get("particle_mm"),
         softening=bool(PREDICT.get("softening", True)),
     threads: threads_of("predict")
+    # the longest single job (GF calibration + the record's beam): started as soon as its
+    # calibration exists, not left to the end of the run where it would run alone on one core
+    priority: 20
     resources:
         **resources_of("predict"),
     benchmark:

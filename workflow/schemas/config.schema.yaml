@@ -155,7 +155,7 @@ properties:
     default: {}
     properties:
       records_dir: {type: string, default: data/records}
-      seeds: {type: integer, minimum: 1, default: 1, description: "packing seeds 1..N per record"}
+      seeds: {type: integer, minimum: 1, default: 3, description: "packing seeds 1..N per record (the peak with its scatter over packings)"}
       calibrate_on: {type: object, additionalProperties: {type: array, items: {type: string}}, default: {}, description: "record -> records whose curves calibrate its softening (default: its own GF target)"}
       particle_mm: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "sphere diameter (null: tied to the record's material.max_aggregate_mm; as dem predict --particle-mm)"}
       softening: {type: boolean, default: true, description: "calibrate the softening (rel_ductility) to the record's GF first (false: keep the calibration's, as dem predict --no-softening)"}

@@ -7,7 +7,7 @@
 # config (all optional):
 #   predict:
 #     records_dir: data/records
-#     seeds: 3                # packing seeds 1..N (one seed hides the scatter: B93 seed 1 -7.3 %, seeds 1-3 -10.7 +- 3.3 %)
+#     seeds: 3                # packing seeds 1..N (one seed hides the scatter: B93 seed 1 -7.3 %, seeds 1-3 3,086 +- 114 N, -10.7 %)
 #     calibrate_on: {}        # record -> [records whose curves calibrate its softening]
 #     particle_mm: null       # sphere diameter (null: from the record's max_aggregate_mm)
 #     softening: true         # calibrate rel_ductility to the record's GF first (--no-softening)

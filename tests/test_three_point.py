@@ -215,7 +215,7 @@ def test_report_overlays_a_record_and_its_prediction(tmp_path):
     from dem import report
 
     pred = {"record": "nb1", "peak_load_N": 3300.0, "peak_load_sd_N": 50.0, "record_peak_load_N": 3456.5,
-            "peak_error_percent": -4.53, "rmse_N": 120.0, "nominal_strength_MPa": 2.9, "work_of_fracture_N_per_m": 98.0,
+            "peak_error_percent": -4.53, "load_at_0p1mm_error_percent": -27.2, "work_error_percent": 7.6, "rmse_N": 120.0, "nominal_strength_MPa": 2.9, "work_of_fracture_N_per_m": 98.0,
             "rel_ductility": 12.5, "seeds": [1, 2], "curve": [[0.0, 0.0], [0.02, 3300.0], [0.4, 200.0]],
             "record_curve": [[0.0, 0.0], [0.024, 3456.5], [0.43, 118.0]]}
     jf = tmp_path / "nb1.json"
@@ -227,6 +227,7 @@ def test_report_overlays_a_record_and_its_prediction(tmp_path):
     sec = sec[:sec.index("</section>")]
     assert sec.count("data:image/png;base64,") == 1
     assert "nb1" in sec and "-4.5 %" in sec and "3456" in sec
+    assert "-27.2 %" in sec and "+7.6 %" in sec and "load at 0.1 mm error" in sec  # the other two B93 goals
     # without predictions the section says why
     out = report.build_report(tmp_path / "r2.html", experiments_csv="data/seed/flexure_tests.csv")
     assert "No record predictions in this run" in out.read_text()

@@ -732,13 +732,16 @@ def _section_record_predictions(files: list[Path]) -> str:
         fig.tight_layout()
         html.append(f'<img alt="{_e(d.get("record", ""))}" src="{_data_uri(_fig_png(fig))}">')
         plt.close(fig)
+        def pct(key):
+            return f"{d[key]:+.1f} %" if _finite(d.get(key)) else "—"
+
         rows.append([_e(d.get("record", Path(f).stem)), f"{_n(d['peak_load_N'], 0)} ± {_n(d.get('peak_load_sd_N'), 0)}",
-                     _n(d.get("record_peak_load_N"), 0),
-                     f"{d['peak_error_percent']:+.1f} %" if _finite(d.get("peak_error_percent")) else "—",
+                     str(len(d.get("seeds", []))), _n(d.get("record_peak_load_N"), 0), pct("peak_error_percent"),
+                     pct("load_at_0p1mm_error_percent"), pct("work_error_percent"),
                      _n(d.get("rmse_N"), 0), _n(d.get("nominal_strength_MPa"), 3),
                      _n(d.get("work_of_fracture_N_per_m"), 1), _g(d.get("rel_ductility"), 4)])
-    head = ["record", "peak DEM N (mean ± s.d.)", "peak record N", "error", "RMSE N", "σN DEM MPa",
-            "work of fracture DEM N/m", "relDuctility"]
+    head = ["record", "peak DEM N (mean ± s.d.)", "seeds", "peak record N", "peak error", "load at 0.1 mm error",
+            "work error", "RMSE N", "σN DEM MPa", "work of fracture DEM N/m", "relDuctility"]
     note = ('<p class="note">The specimen and test of each record.yaml, material from its material block, the '
             'softening calibrated to its G_F (dem.calibration.predict); the work of fracture is the DEM curve\'s '
             'to the record\'s last deflection over the ligament.</p>')

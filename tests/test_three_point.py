@@ -210,6 +210,75 @@ def test_predict_bad_record_one_line_exit_2_nothing_written(tmp_path):
     assert p.stderr.count("\n") == 1 and "setup.notch_depth_mm" in p.stderr
 
 
+# ------------------------------------------------------------------------------ sphere-size check
+def test_convergence_verdict_compares_the_two_finest_sizes_with_the_seed_scatter():
+    from dem.calibration.predict import PredictError, convergence_verdict
+
+    # the B93 figures of 2026-12-18 (5 mm and 4 mm spheres, 3 seeds each)
+    lv = [dict(particle_diameter_mm=5.0, peak_load_N=3086.0, peak_load_sd_N=114.0, n_seeds=3, work_J=0.30),
+          dict(particle_diameter_mm=4.0, peak_load_N=3276.0, peak_load_sd_N=162.0, n_seeds=3, work_J=0.36)]
+    v = convergence_verdict(lv)
+    c = v["changes"][0]
+    assert c["peak_load_change_percent"] == pytest.approx(100 * (3276 / 3086 - 1))  # +6.2 % on refining
+    assert c["work_change_percent"] == pytest.approx(20.0)
+    se = 100 * math.sqrt((114 / 3086) ** 2 / 3 + (162 / 3276) ** 2 / 3)
+    assert c["peak_change_se_percent"] == pytest.approx(se)  # 3.6 %
+    assert not v["converged"] and v["tol_percent"] == pytest.approx(3.0)
+    assert v["resolved"] is False  # 6.2 % < 2 s.e.: three seeds do not tell it from scatter
+    assert "peak(4 mm) / peak(5 mm)" in v["criterion"]
+    # a third, finer level within 3 % of the second: converged (only the last step counts)
+    fine = dict(particle_diameter_mm=3.2, peak_load_N=3276.0 * 0.975, peak_load_sd_N=10.0, n_seeds=3)
+    v = convergence_verdict(lv + [fine])
+    assert v["converged"] and len(v["changes"]) == 2
+    assert v["changes"][1]["peak_load_change_percent"] == pytest.approx(-2.5)
+    assert convergence_verdict(lv + [fine], tol=0.02)["converged"] is False
+    # one seed a level: no standard error, no claim about scatter
+    one = [dict(lv[0], n_seeds=1), dict(lv[1], n_seeds=1)]
+    v = convergence_verdict(one)
+    assert v["changes"][0]["peak_change_se_percent"] is None and v["resolved"] is None
+    with pytest.raises(PredictError, match="at least 2"):
+        convergence_verdict(lv[:1])
+    with pytest.raises(PredictError, match="tolerance"):
+        convergence_verdict(lv, tol=0.0)
+
+
+def test_convergence_runs_finer_spheres_and_keeps_the_stated_size_as_the_result(tmp_path):
+    from dem.calibration.material import Targets
+    from dem.calibration.predict import REFINE_RATIO, convergence
+
+    x = np.linspace(0, 0.06, 13)
+    folder = _write(tmp_path / "small", setup={"span_mm": 75.0, "notch_depth_mm": 10.0},
+                    material={"max_aggregate_mm": 12.0},
+                    rows=[f"{a:.4f},{1000 * a / 0.06:.2f}" for a in x])
+    d = yaml.safe_load((folder / "record.yaml").read_text())
+    d["specimen"] = {"length_mm": 90.0, "width_mm": 20.0, "depth_mm": 30.0}
+    (folder / "record.yaml").write_text(yaml.safe_dump(d))
+    r = rec.load_record(folder)
+    p = CpmParams()
+    t = Targets(E=34.4e9, nu=0.2, fc=55.6e6, ft_split=4.0e6)
+    cal = {"params": p, "targets": t, "achieved": None, "slopes": None}
+    out = convergence(r, cal, seeds=(1,), threads=1, levels=2, calibrate=False)
+    cv = out["convergence"]
+    sizes = [lv["particle_diameter_mm"] for lv in cv["levels"]]
+    assert sizes == pytest.approx([6.0, 6.0 / REFINE_RATIO])  # half the 12 mm aggregate, then 1.25x finer
+    assert out["particle_diameter_mm"] == 6.0 and out["peak_load_N"] == cv["levels"][0]["peak_load_N"]
+    n = [lv["n_spheres"] for lv in cv["levels"]]
+    assert 1.6 < n[1] / n[0] < 2.4  # about 1.25^3 = 1.95 times as many spheres
+    ch = cv["changes"][0]
+    assert ch["peak_load_change_percent"] == pytest.approx(
+        100 * (cv["levels"][1]["peak_load_N"] / cv["levels"][0]["peak_load_N"] - 1))
+    assert cv["converged"] == (abs(ch["peak_load_change_percent"]) <= 3.0)
+    assert ch["peak_change_se_percent"] is None  # one seed
+    assert "peak_error_percent" in cv["levels"][1]
+
+
+def test_predict_convergence_one_level_is_refused_in_one_line(tmp_path):
+    folder = _write(tmp_path / "nb")
+    p = subprocess.run([sys.executable, "-m", "dem", "predict", str(folder), "--convergence", "1"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--convergence" in p.stderr
+
+
 # ------------------------------------------------------------------------------ report section
 def test_report_overlays_a_record_and_its_prediction(tmp_path):
     from dem import report
@@ -228,6 +297,22 @@ def test_report_overlays_a_record_and_its_prediction(tmp_path):
     assert sec.count("data:image/png;base64,") == 1
     assert "nb1" in sec and "-4.5 %" in sec and "3456" in sec
     assert "-27.2 %" in sec and "+7.6 %" in sec and "load at 0.1 mm error" in sec  # the other two B93 goals
+    assert "not run" in sec and "Sphere-size check of" not in sec  # no convergence block: said so
+    pred["convergence"] = {"levels": [dict(particle_diameter_mm=5.0, n_spheres=3000, n_seeds=2, peak_load_N=3300.0,
+                                           peak_load_sd_N=50.0, peak_error_percent=-4.5),
+                                      dict(particle_diameter_mm=4.0, n_spheres=5900, n_seeds=2, peak_load_N=3500.0,
+                                           peak_load_sd_N=60.0, peak_error_percent=1.3)],
+                           "changes": [dict(from_mm=5.0, to_mm=4.0, peak_load_change_percent=6.06,
+                                            peak_change_se_percent=1.7)],
+                           "tol_percent": 3.0, "converged": False, "resolved": True,
+                           "criterion": "|peak(4 mm) / peak(5 mm) - 1| <= 3 %"}
+    jf.write_text(json.dumps(pred))
+    html = report.build_report(tmp_path / "rc.html", experiments_csv="data/seed/flexure_tests.csv",
+                               record_predictions=[jf]).read_text()
+    sec = html[html.index('id="records"'):]
+    sec = sec[:sec.index("</section>")]
+    assert "NOT converged (+6.1 % at 4 mm, tol 3 %)" in sec
+    assert "Sphere-size check of nb1" in sec and "+1.3 %" in sec and "1.7 %" in sec and "5900" in sec
     # without predictions the section says why
     out = report.build_report(tmp_path / "r2.html", experiments_csv="data/seed/flexure_tests.csv")
     assert "No record predictions in this run" in out.read_text()

@@ -36,7 +36,7 @@ from dem.model import concrete
 from dem.model.cpm import CpmParams
 
 __all__ = ["PredictError", "material_targets", "material_params", "record_beam", "simulate_record",
-           "calibrate_for", "predict"]
+           "calibrate_for", "predict", "convergence", "convergence_verdict", "REFINE_RATIO", "CONVERGENCE_TOL"]
 
 
 class PredictError(ValueError):
@@ -239,4 +239,77 @@ def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=No
             out["work_error_percent"] = 100.0 * (out["work_J"] / out["record_work_J"] - 1.0)
             out["load_at_0p1mm_error_percent"] = 100.0 * (out["load_at_0p1mm_N"] / out["record_load_at_0p1mm_N"] - 1.0)
     out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+# ------------------------------------------------------------------------------ discretisation check
+#: a convergence check's levels: each level's sphere diameter is the previous one's ÷ this ratio
+#: (1.25: about twice as many spheres a level)
+REFINE_RATIO = 1.25
+#: converged when the mean peak of the two finest levels differs by at most this fraction of the
+#: coarser one (a numerical tolerance of this project, stated before any level was run on a record;
+#: not a standard's figure)
+CONVERGENCE_TOL = 0.03
+
+
+def convergence_verdict(levels: list[dict], tol: float = CONVERGENCE_TOL) -> dict:
+    """The verdict of a sphere-size sequence ``levels`` (coarse to fine; each a dict with
+    ``particle_diameter_mm``, ``peak_load_N``, ``peak_load_sd_N``, ``n_seeds`` and optionally
+    ``load_at_0p1mm_N``, ``work_J``).  Returns ``changes`` (per refinement: the percent change of the
+    peak, the load at 0.1 mm and the work from the coarser size to the finer, and
+    ``peak_change_se_percent``, the standard error of the peak change from the seed scatter),
+    ``converged`` (the last peak change within ``tol`` of the coarser peak) and
+    ``resolved`` (the last peak change larger than twice its standard error: the seeds tell it
+    from scatter)."""
+    if len(levels) < 2:
+        raise PredictError(f"a convergence check needs at least 2 sphere sizes, got {len(levels)}")
+    if not (0.0 < tol < 1.0):
+        raise PredictError(f"convergence tolerance must be in (0, 1), got {tol!r}")
+    changes = []
+    for a, b in zip(levels[:-1], levels[1:]):
+        c = dict(from_mm=a["particle_diameter_mm"], to_mm=b["particle_diameter_mm"])
+        for k in ("peak_load_N", "load_at_0p1mm_N", "work_J"):
+            if a.get(k) is not None and b.get(k) is not None:
+                c[k.rsplit("_", 1)[0] + "_change_percent"] = 100.0 * (b[k] / a[k] - 1.0)
+        var = sum((lv["peak_load_sd_N"] / lv["peak_load_N"]) ** 2 / lv["n_seeds"] for lv in (a, b)
+                  if lv["n_seeds"] > 1)
+        c["peak_change_se_percent"] = 100.0 * math.sqrt(var) if var > 0 else None
+        changes.append(c)
+    last = changes[-1]
+    d = abs(last["peak_load_change_percent"])
+    se = last["peak_change_se_percent"]
+    return dict(changes=changes, tol_percent=100.0 * tol, converged=bool(d <= 100.0 * tol),
+                resolved=None if se is None else bool(d > 2.0 * se),
+                criterion=(f"|peak({last['to_mm']:.3g} mm) / peak({last['from_mm']:.3g} mm) - 1| <= "
+                           f"{100.0 * tol:g} %"))
+
+
+def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_mm_0=None,
+                levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, log=None) -> dict:
+    """:func:`predict` at the material's sphere size and at ``levels − 1`` finer ones (each
+    :data:`REFINE_RATIO` smaller, the softening calibrated again to the same target at each), and
+    the verdict of :func:`convergence_verdict`.  The sphere size stays the material's: the result
+    is the prediction at that size with a ``convergence`` block that says whether the finer sizes
+    agree with it.  Uses nothing of the record's curve to decide."""
+    if not (isinstance(levels, int) and levels >= 2):
+        raise PredictError(f"--convergence: needs at least 2 levels, got {levels!r}")
+    d0 = particle_mm(rec, particle_mm_0)
+    runs = []
+    for k in range(levels):
+        d = d0 / REFINE_RATIO ** k
+        if log:
+            log(f"{rec.id}: convergence level {k + 1}/{levels}, spheres of {d:.3g} mm")
+        runs.append(predict(rec, cal, calibrate_on, seeds, threads, particle_override_mm=d, calibrate=calibrate,
+                            log=log))
+    keep = ("particle_diameter_mm", "peak_load_N", "peak_load_sd_N", "peak_loads_N", "load_at_0p1mm_N", "work_J",
+            "rel_ductility", "peak_error_percent", "load_at_0p1mm_error_percent", "work_error_percent", "rmse_N",
+            "wall_s")
+    lv = []
+    for r in runs:
+        row = {k: r[k] for k in keep if k in r}
+        row.update(n_seeds=len(r["seeds"]), n_spheres=int(np.mean(r["n_spheres"])), valid=all(r["valid"]))
+        lv.append(row)
+    out = dict(runs[0])
+    out["convergence"] = dict(levels=lv, refine_ratio=REFINE_RATIO, **convergence_verdict(lv, tol))
+    out["wall_s"] = float(sum(r["wall_s"] for r in runs))
     return out

@@ -25,6 +25,9 @@ def register(sub) -> None:
                         f"(default {DEFAULT_CALIBRATION})")
     p.add_argument("--particle-mm", type=float, default=None,
                    help="sphere diameter, mm (default: half the record's material.max_aggregate_mm)")
+    p.add_argument("--convergence", type=int, default=0, metavar="LEVELS",
+                   help="also run LEVELS - 1 finer sphere sizes (each 1.25 times smaller, softening calibrated "
+                        "again) and say whether the peak has converged (within 3 %%); 0: off (default)")
     p.add_argument("--no-softening", action="store_true", help="keep the calibration's rel_ductility")
     p.add_argument("--threads", type=int, default=None, help="numba threads")
     p.add_argument("--out", default=None, metavar="JSON", help="also write the result here (atomic)")
@@ -35,12 +38,14 @@ def register(sub) -> None:
 def _run(args) -> int:
     import stageio
     from dem.calibration.material import read_calibration
-    from dem.calibration.predict import predict
+    from dem.calibration.predict import convergence, predict
     from dem.lab.records import load_record
 
     try:
         if args.seeds < 1:
             raise ValueError(f"--seeds: must be >= 1, got {args.seeds}")
+        if args.convergence < 0 or args.convergence == 1:
+            raise ValueError(f"--convergence: 0 (off) or at least 2 levels, got {args.convergence}")
         rec = load_record(args.record, require_curve=False)
         on = [load_record(r) for r in args.calibrate_on]
         try:
@@ -48,9 +53,12 @@ def _run(args) -> int:
         except FileNotFoundError:
             raise ValueError(f"--material {args.material}: file not found (run the calibration: snakemake "
                              f"{DEFAULT_CALIBRATION}, or python -m dem calibrate)") from None
-        out = predict(rec, cal, calibrate_on=on, seeds=tuple(range(1, args.seeds + 1)), threads=args.threads,
-                      particle_override_mm=args.particle_mm, calibrate=not args.no_softening,
-                      log=lambda m: print(m, file=sys.stderr))
+        kw = dict(calibrate_on=on, seeds=tuple(range(1, args.seeds + 1)), threads=args.threads,
+                  calibrate=not args.no_softening, log=lambda m: print(m, file=sys.stderr))
+        if args.convergence:
+            out = convergence(rec, cal, particle_mm_0=args.particle_mm, levels=args.convergence, **kw)
+        else:
+            out = predict(rec, cal, particle_override_mm=args.particle_mm, **kw)
     except (ValueError, stageio.StageFileError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -69,5 +77,16 @@ def _run(args) -> int:
     print(f"work of fracture     {out['work_of_fracture_N_per_m']:10.1f} N/m (to {out['curve'][-1][0]:.3f} mm)")
     if "rmse_N" in out:
         print(f"rmse vs record       {out['rmse_N']:10.1f} N")
+    if "convergence" in out:
+        cv = out["convergence"]
+        print(f"sphere-size check    {'converged' if cv['converged'] else 'NOT converged'}: {cv['criterion']}")
+        for lv in cv["levels"]:
+            err = f"   {lv['peak_error_percent']:+.1f} % vs record" if "peak_error_percent" in lv else ""
+            print(f"  {lv['particle_diameter_mm']:6.3g} mm  {lv['n_spheres']:7d} spheres  peak {lv['peak_load_N']:9.1f} "
+                  f"+- {lv['peak_load_sd_N']:.1f} N{err}")
+        for c in cv["changes"]:
+            se = c["peak_change_se_percent"]
+            print(f"  {c['from_mm']:.3g} -> {c['to_mm']:.3g} mm: peak {c['peak_load_change_percent']:+.1f} %"
+                  + (f" (s.e. {se:.1f} %)" if se is not None else " (one seed: no s.e.)"))
     print(f"wall                 {out['wall_s']:10.1f} s")
     return 0

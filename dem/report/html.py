@@ -712,7 +712,7 @@ def _section_record_predictions(files: list[Path]) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows, html = [], []
+    rows, html, conv = [], [], []
     for f in files:
         try:
             d = json.loads(Path(f).read_text())
@@ -739,13 +739,50 @@ def _section_record_predictions(files: list[Path]) -> str:
                      str(len(d.get("seeds", []))), _n(d.get("record_peak_load_N"), 0), pct("peak_error_percent"),
                      pct("load_at_0p1mm_error_percent"), pct("work_error_percent"),
                      _n(d.get("rmse_N"), 0), _n(d.get("nominal_strength_MPa"), 3),
-                     _n(d.get("work_of_fracture_N_per_m"), 1), _g(d.get("rel_ductility"), 4)])
+                     _n(d.get("work_of_fracture_N_per_m"), 1), _g(d.get("rel_ductility"), 4),
+                     _g(d.get("particle_diameter_mm"), 3), _size_check(d.get("convergence"))])
+        if d.get("convergence"):
+            conv.append(_convergence_table(d))
     head = ["record", "peak DEM N (mean ± s.d.)", "seeds", "peak record N", "peak error", "load at 0.1 mm error",
-            "work error", "RMSE N", "σN DEM MPa", "work of fracture DEM N/m", "relDuctility"]
+            "work error", "RMSE N", "σN DEM MPa", "work of fracture DEM N/m", "relDuctility", "sphere mm",
+            "sphere-size check"]
     note = ('<p class="note">The specimen and test of each record.yaml, material from its material block, the '
             'softening calibrated to its G_F (dem.calibration.predict); the work of fracture is the DEM curve\'s '
-            'to the record\'s last deflection over the ligament.</p>')
-    return "".join(html) + _table(head, rows) + note
+            'to the record\'s last deflection over the ligament.  The sphere-size check (predict.convergence_levels, '
+            'dem predict --convergence N) runs the same prediction with spheres 1.25 times finer, the softening '
+            'calibrated again each time, and calls the peak converged when the finest step changes it by at most '
+            'the stated tolerance; "not run" means the figures above have not been checked for it.</p>')
+    return "".join(html) + _table(head, rows) + "".join(conv) + note
+
+
+def _size_check(cv) -> str:
+    """The sphere-size check's one-cell verdict."""
+    if not cv:
+        return "not run"
+    c = cv["changes"][-1]
+    word = "converged" if cv["converged"] else "NOT converged"
+    return f"{word} ({c['peak_load_change_percent']:+.1f} % at {_g(c['to_mm'], 3)} mm, tol {_g(cv['tol_percent'], 3)} %)"
+
+
+def _convergence_table(d) -> str:
+    """One record's sphere-size levels (coarse to fine) and the change at each refinement."""
+    cv = d["convergence"]
+    rows = []
+    for k, lv in enumerate(cv["levels"]):
+        ch = cv["changes"][k - 1] if k else {}
+        se = ch.get("peak_change_se_percent")
+        rows.append([_g(lv["particle_diameter_mm"], 3), str(lv.get("n_spheres", "—")), str(lv.get("n_seeds", "—")),
+                     f"{_n(lv['peak_load_N'], 0)} ± {_n(lv.get('peak_load_sd_N'), 0)}",
+                     f"{ch['peak_load_change_percent']:+.1f} %" if ch else "—",
+                     f"{se:.1f} %" if _finite(se) else "—",
+                     f"{lv['peak_error_percent']:+.1f} %" if _finite(lv.get("peak_error_percent")) else "—",
+                     f"{lv['load_at_0p1mm_error_percent']:+.1f} %" if _finite(lv.get("load_at_0p1mm_error_percent")) else "—",
+                     f"{lv['work_error_percent']:+.1f} %" if _finite(lv.get("work_error_percent")) else "—",
+                     _g(lv.get("rel_ductility"), 4)])
+    head = ["sphere mm", "spheres", "seeds", "peak N (mean ± s.d.)", "peak change on refining", "s.e. of change",
+            "peak error", "load at 0.1 mm error", "work error", "relDuctility"]
+    return (f'<p>Sphere-size check of {_e(d.get("record", ""))}: {_e(cv["criterion"])} — '
+            f'<b>{"converged" if cv["converged"] else "not converged"}</b>.</p>' + _table(head, rows))
 
 
 #: columns of a Snakemake benchmark file used here (seconds of wall time, MB of peak resident memory)

@@ -11,6 +11,7 @@
 #     calibrate_on: {}        # record -> [records whose curves calibrate its softening]
 #     particle_mm: null       # sphere diameter (null: from the record's max_aggregate_mm)
 #     softening: true         # calibrate rel_ductility to the record's GF first (--no-softening)
+#     convergence_levels: 0   # sphere-size check (--convergence N): N - 1 finer sizes, 1.25x each; 0: off
 
 PREDICT = config.get("predict", {}) or {}
 PREDICT_RECORDS = repo_path(PREDICT.get("records_dir", "data/records"))
@@ -59,6 +60,7 @@ rule predict:
         seeds=int(PREDICT.get("seeds", 3)),
         particle_mm=PREDICT.get("particle_mm"),
         softening=bool(PREDICT.get("softening", True)),
+        convergence_levels=int(PREDICT.get("convergence_levels", 0)),
     threads: threads_of("predict")
     # the longest single job (GF calibration + the record's beam): started as soon as its
     # calibration exists, not left to the end of the run where it would run alone on one core

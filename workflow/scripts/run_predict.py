@@ -1,5 +1,5 @@
 """Snakemake wrapper: predict one test record — what ``python -m dem predict RECORD
-[--calibrate-on ...] --seeds N [--particle-mm D] [--no-softening] --out JSON`` does (science in dem.calibration.predict)."""
+[--calibrate-on ...] --seeds N [--particle-mm D] [--no-softening] [--convergence N] --out JSON`` does (science in dem.calibration.predict)."""
 import json
 import sys
 
@@ -13,14 +13,18 @@ p = sm.params
 try:
     import stageio
     from dem.calibration.material import read_calibration
-    from dem.calibration.predict import predict
+    from dem.calibration.predict import convergence, predict
     from dem.lab.records import load_record
 
     rec = load_record(p.record_dir, require_curve=False)
     on = [load_record(r) for r in p.calibrate_on]
-    out = predict(rec, read_calibration(sm.input.calibration), calibrate_on=on,
-                  seeds=tuple(range(1, int(p.seeds) + 1)), threads=sm.threads,
-                  particle_override_mm=p.particle_mm, calibrate=p.softening, log=log.info)
+    cal = read_calibration(sm.input.calibration)
+    kw = dict(calibrate_on=on, seeds=tuple(range(1, int(p.seeds) + 1)), threads=sm.threads, calibrate=p.softening,
+              log=log.info)
+    if p.convergence_levels:
+        out = convergence(rec, cal, particle_mm_0=p.particle_mm, levels=int(p.convergence_levels), **kw)
+    else:
+        out = predict(rec, cal, particle_override_mm=p.particle_mm, **kw)
 except ValueError as exc:  # RecordError and bad settings: one line, nothing written
     log.error("prediction of %s failed: %s", p.record_dir, exc)
     sys.exit(2)

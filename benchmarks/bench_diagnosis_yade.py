@@ -37,8 +37,13 @@ from dem.diagnosis.registry import make_simulator
 ROOT = Path(__file__).resolve().parent / "yade_records" / "out"
 
 
+#: the batch folders of each split (yade_records/SPLIT.md): batch C was the held-out batch until its
+#: one scoring on 2026-12-17 and is dev data since; batch D (2026-12-21) is held out
+SPLIT_FOLDERS = {"dev": ["dev/A", "dev/B", "heldout/C"], "heldout": ["heldout2/D"]}
+
+
 def batches(split: str) -> list[Path]:
-    return sorted(p for p in (ROOT / split).glob("*") if (p / "companions.yaml").is_file())
+    return [ROOT / f for f in SPLIT_FOLDERS[split] if (ROOT / f / "companions.yaml").is_file()]
 
 
 def run_split(split: str, simulator, budget: int, cache_dir) -> list[dict]:
@@ -50,7 +55,7 @@ def run_split(split: str, simulator, budget: int, cache_dir) -> list[dict]:
             t0 = time.perf_counter()
             d = diagnose(b / rid, simulator, references=[b / r for r in comp[rid]], budget=budget,
                          cache_dir=cache_dir)
-            rows.append({"split": split, "batch": b.name, "id": rid, "named": d.effect,
+            rows.append({"split": split, "batch": b.name, "folder": str(b), "id": rid, "named": d.effect,
                          "posterior": d.posterior.get(d.effect) if getattr(d, "posterior", None) else None,
                          "runner_up": (d.runner_up or {}).get("name"), "reason": d.reason,
                          "seconds": time.perf_counter() - t0})
@@ -63,7 +68,7 @@ def run_split(split: str, simulator, budget: int, cache_dir) -> list[dict]:
 def score(rows: list[dict]) -> dict:
     """Read the truth of each diagnosed record and count: right, false alarms, confusion."""
     for r in rows:
-        t = json.loads((ROOT / r["split"] / r["batch"] / "truth" / f"{r['id']}.json").read_text())
+        t = json.loads((Path(r["folder"]) / "truth" / f"{r['id']}.json").read_text())
         r["truth"] = t["effect"]
     conf = defaultdict(lambda: defaultdict(int))
     for r in rows:
@@ -100,7 +105,7 @@ def main(argv=None) -> int:
     results = {}
     for s in splits:
         if not batches(s):
-            print(f"{s}: no records under {ROOT / s}")
+            print(f"{s}: no records under {', '.join(str(ROOT / f) for f in SPLIT_FOLDERS[s])}")
             continue
         rows = run_split(s, sim, a.budget, a.cache_dir)
         results[s] = {"rows": rows, **score(rows)}

@@ -33,8 +33,12 @@ SCRIPT = HERE / "yade_beam.py"
 #: settings of every YADE run (all classes alike)
 YADE_COMMON = {"VEL": "0.1", "RAMP_S": "0.0015", "STOP_FRAC": "0.6", "HEAD_MAX_MM": "0.45",
                "SPHERES_IN_CELL": "1000", "REC_EVERY": "10"}
-#: batch -> split.  Batch C is held out: never to be used for a decision.
-SPLIT = {"A": "dev", "B": "dev", "C": "heldout"}
+#: batch -> split.  Batch D is held out: never to be used for a decision.  Batch C was the
+#: held-out batch until its one scoring (2026-12-17); having been looked at, it is dev data now
+#: (SPLIT.md).  Its folder stays under out/heldout/C so that earlier figures can be re-run.
+SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "heldout"}
+#: where a batch's records live (out/<folder>/<batch>/): the split they were made for
+FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2"}
 #: (batch, case key, effect, YADE environment of the effect, post-processing parameters, packing seed)
 CASES = [
     ("A", "ref1", "none", {}, {}, 101),
@@ -61,6 +65,16 @@ CASES = [
     ("C", "soft", "softening", {"RELDUCT": "70"}, {}, 306),
     ("C", "scat", "strength_scatter", {"SCATTER_COV": "0.25", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "3107"}, {}, 307),
     ("C", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.0e-8}, 308),
+    # batch D (2026-12-21, held out): every effect parameter the mean of batches A-C's, rounded
+    # (a rule fixed before any D run; the flaw on the + side at the mean |x|), new seeds 401-408
+    ("D", "ref1", "none", {}, {}, 401),
+    ("D", "ref2", "none", {}, {}, 402),
+    ("D", "rf", "roller_friction", {"MU": "0.42"}, {}, 403),
+    ("D", "flaw", "flaw", {"FLAW_X_MM": "83", "FLAW_DEPTH_MM": "32"}, {}, 404),
+    ("D", "sd", "surface_damage", {"SD_THICK_MM": "20", "SD_DAMAGE": "0.5"}, {}, 405),
+    ("D", "soft", "softening", {"RELDUCT": "57"}, {}, 406),
+    ("D", "scat", "strength_scatter", {"SCATTER_COV": "0.3", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "4107"}, {}, 407),
+    ("D", "comp", "compliance", {}, {"extra_compliance_m_per_N": 9.7e-9}, 408),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601
@@ -231,7 +245,7 @@ def convert_one(batch, key, effect, env, post, seed, rid):
     d_s = np.interp(ts, t_lab, d_k) + rng.normal(0.0, sd, n)
     dmg = np.loadtxt(raw / "damage.csv", delimiter=",", skiprows=1, ndmin=2)
     cracks = find_cracks(dmg)
-    folder = OUT / SPLIT[batch] / batch / rid
+    folder = OUT / FOLDER[batch] / batch / rid
     folder.mkdir(parents=True, exist_ok=True)
     doc = {"id": rid, "specimen": dict(SPECIMEN),
            "setup": {"span_mm": SPAN_MM, "load_span_mm": LOAD_SPAN_MM, "rate_mm_per_s": round(rate, 6),
@@ -268,7 +282,7 @@ def convert_one(batch, key, effect, env, post, seed, rid):
                                            "bonds_kappa_gt_10": int((dmg[:, 4] > 10).sum())},
              "yade": {k: summ[k] for k in ("n_spheres", "n_bonds", "steps", "dt", "pack_s", "run_s", "cpu_s",
                                            "solid_fraction", "effect_info", "friction_max_total_N", "vel_m_per_s")}}
-    tdir = OUT / SPLIT[batch] / batch / "truth"
+    tdir = OUT / FOLDER[batch] / batch / "truth"
     tdir.mkdir(parents=True, exist_ok=True)
     (tdir / f"{rid}.json").write_text(json.dumps(truth, indent=1))
     return truth
@@ -290,7 +304,7 @@ def cmd_convert():
         refs = [t["id"] for t in recs if t["reference"]]
         comp = {t["id"]: ([r for r in refs if r != t["id"]] if t["reference"] else list(refs)) for t in
                 sorted(recs, key=lambda t: t["id"])}
-        (OUT / SPLIT[batch] / batch / "companions.yaml").write_text(
+        (OUT / FOLDER[batch] / batch / "companions.yaml").write_text(
             "# companion (reference) records of each record, folders relative to this folder\n"
             + yaml.safe_dump(comp, sort_keys=False))
     return cmd_table()
@@ -299,7 +313,7 @@ def cmd_convert():
 def cmd_table():
     rows = []
     for batch in SPLIT:
-        tdir = OUT / SPLIT[batch] / batch / "truth"
+        tdir = OUT / FOLDER[batch] / batch / "truth"
         if not tdir.exists():
             continue
         ts = [json.loads(p.read_text()) for p in sorted(tdir.glob("*.json"))]

@@ -75,6 +75,10 @@ CASES = [
     ("D", "soft", "softening", {"RELDUCT": "57"}, {}, 406),
     ("D", "scat", "strength_scatter", {"SCATTER_COV": "0.3", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "4107"}, {}, 407),
     ("D", "comp", "compliance", {}, {"extra_compliance_m_per_N": 9.7e-9}, 408),
+    # two normal beams among the effect records (added before any D record was converted or
+    # diagnosed): null cases diagnosed against the two references, as a user's normal beam would be
+    ("D", "null1", "none", {}, {}, 409),
+    ("D", "null2", "none", {}, {}, 410),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601

@@ -46,22 +46,36 @@ def batches(split: str) -> list[Path]:
     return [ROOT / f for f in SPLIT_FOLDERS[split] if (ROOT / f / "companions.yaml").is_file()]
 
 
+def _refs(b: Path) -> list[str]:
+    return sorted(r for r in yaml.safe_load((b / "companions.yaml").read_text()) if "_ref" in r)
+
+
 def run_split(split: str, simulator, budget: int, cache_dir) -> list[dict]:
-    """Diagnose every record of ``split`` (no truth read here)."""
+    """Diagnose every record of ``split`` (no truth read here).  Then, where the split has two or
+    more batches, the cross-batch nulls: each batch's references diagnosed against every other
+    batch's two (every batch is the same YADE model on other packings, so a reference of one is a
+    normal beam for another) — a null diagnosed against two references, as a user's normal beam
+    would be (within a batch a reference has only the other one)."""
     rows = []
-    for b in batches(split):
+    bs = batches(split)
+    jobs = []
+    for b in bs:
         comp = yaml.safe_load((b / "companions.yaml").read_text())
-        for rid in sorted(comp):
-            t0 = time.perf_counter()
-            d = diagnose(b / rid, simulator, references=[b / r for r in comp[rid]], budget=budget,
-                         cache_dir=cache_dir)
-            rows.append({"split": split, "batch": b.name, "folder": str(b), "id": rid, "named": d.effect,
-                         "posterior": d.posterior.get(d.effect) if getattr(d, "posterior", None) else None,
-                         "runner_up": (d.runner_up or {}).get("name"), "reason": d.reason,
-                         "seconds": time.perf_counter() - t0})
-            print(f"{split:8s} {b.name} {rid:10s} named {d.effect:17s} "
-                  f"p={rows[-1]['posterior'] if rows[-1]['posterior'] is not None else float('nan'):.3f}  "
-                  f"({rows[-1]['seconds']:.1f} s)", flush=True)
+        jobs += [(b, rid, b.name, [b / r for r in comp[rid]]) for rid in sorted(comp)]
+    for b in bs:
+        for nb in bs:
+            if nb is not b:
+                jobs += [(b, rid, f"{b.name}/{nb.name}", [nb / r for r in _refs(nb)]) for rid in _refs(b)]
+    for b, rid, label, refs in jobs:
+        t0 = time.perf_counter()
+        d = diagnose(b / rid, simulator, references=refs, budget=budget, cache_dir=cache_dir)
+        rows.append({"split": split, "batch": label, "folder": str(b), "id": rid, "named": d.effect,
+                     "posterior": d.posterior.get(d.effect) if getattr(d, "posterior", None) else None,
+                     "runner_up": (d.runner_up or {}).get("name"), "reason": d.reason,
+                     "seconds": time.perf_counter() - t0})
+        print(f"{split:8s} {label} {rid:10s} named {d.effect:17s} "
+              f"p={rows[-1]['posterior'] if rows[-1]['posterior'] is not None else float('nan'):.3f}  "
+              f"({rows[-1]['seconds']:.1f} s)", flush=True)
     return rows
 
 

@@ -441,6 +441,47 @@ def test_discrepancy_is_learned_from_the_references_per_segment():
     assert d.sd_rel[2] == CURVE_MODEL_ERROR and "2 reference" in d.source
 
 
+def test_the_references_mean_residual_is_the_shared_discrepancy():
+    """With two references the discrepancy has a mean, their mean residual (what the calibrated
+    model gets wrong on every normal specimen), and an sd about it with n/(n − 1); a record's
+    residual is taken about that mean, with s² (1 + 1/n) for the mean's own error."""
+    from types import SimpleNamespace as NS
+    from dem.diagnosis.fit import (CURVE_MODEL_ERROR, N_GRID, N_GRID_DEFL, Discrepancy, discrepancy_from_references,
+                                   neg2_log_lik)
+    t = np.linspace(0.0, 1.0, N_GRID)
+    shared = 80.0 * np.sin(3 * t)  # N, of a 1000 N peak: the model's error on every specimen alike
+    own = 60.0 * np.cos(5 * t)     # one specimen's own deviation
+    u = np.linspace(0.0, 2e-4, 50)
+    post = np.full(50, 120.0)
+    zeros = np.zeros(N_GRID_DEFL)
+    c1 = _cmp([shared + own, post + 40.0, zeros + 10.0], (5.0, 2.0))
+    c2 = _cmp([shared - own, post - 40.0, zeros - 10.0], (-5.0, 4.0))
+    al = lambda d=None: NS(peak_N=1000.0, noise_N=0.0, post_x_m=u + 1e-3, x_half_m=1e-3, discrepancy=d)
+    d = discrepancy_from_references([c1, c2], [1000.0, 1000.0], [al(), al()])
+    mu = d.mean
+    np.testing.assert_allclose(np.array(mu.rising) * 1000.0, shared, atol=1e-9)
+    np.testing.assert_allclose(np.array(mu.post) * 1000.0, 120.0, atol=1e-9)
+    np.testing.assert_allclose(mu.defl, 0.0, atol=1e-15)
+    assert mu.peak == pytest.approx((0.0, 0.003)) and mu.n == 2
+    assert d.sd_rel[0] == pytest.approx(math.sqrt(2.0 * np.mean(own ** 2)) / 1000.0)
+    assert d.sd_rel[1] == pytest.approx(math.sqrt(2.0) * 0.04)
+    assert d.sd_rel[2] == CURVE_MODEL_ERROR  # 1.4 %: below the floor
+    # without the records' alignment there is no mean: the shared error is in the sd
+    d0 = discrepancy_from_references([c1, c2], [1000.0, 1000.0])
+    assert d0.mean is None and d0.sd_rel[1] == pytest.approx(math.sqrt(120.0 ** 2 + 40.0 ** 2) / 1000.0)
+    # a record off by the shared error alone is no evidence against the model ...
+    rec = _cmp([shared, post, zeros], (0.0, 3.0))
+    assert neg2_log_lik(rec, al(d)) == pytest.approx(0.0, abs=1e-9)
+    assert neg2_log_lik(rec, al(Discrepancy(d.sd_rel, d.rho, "no mean"))) > 5.0  # 9.0: the smooth error costs
+    # ... and one off by more is the AR(1) form of the rest, with s² (1 + 1/2)
+    e = np.random.default_rng(5).normal(size=N_GRID) * 30.0
+    got = neg2_log_lik(_cmp([shared + e, post, zeros], (0.0, 3.0)), al(d))
+    wide = Discrepancy(tuple(v * math.sqrt(1.5) for v in d.sd_rel), d.rho, "x")
+    assert got == pytest.approx(neg2_log_lik(_cmp([e, 0 * post, zeros]), al(wide)), rel=1e-12)
+    # one reference: its residual is as much its own scatter as shared, no mean
+    assert discrepancy_from_references([c1], [1000.0], [al()]).mean is None
+
+
 def test_the_governing_crack_is_the_one_outside_the_middle_third(tmp_path):
     """Every crack of cracks.csv is looked at: a fracture outside the middle third (ASTM C78) of at
     least a quarter of the depth is the crack compared, whatever the tallest says; a shallow one

@@ -15,7 +15,7 @@ from scipy.optimize import minimize
 from dem.lab.records import Record, load_record
 
 from . import effects
-from .fit import (DEFAULT_DISCREPANCY, TWO_LN_B_MIN, CandidateFit, Discrepancy, Evaluator, decide,
+from .fit import (DEFAULT_DISCREPANCY, TWO_LN_B_MIN, CandidateFit, Discrepancy, Evaluator, MeanDiscrepancy, decide,
                   discrepancy_from_references, refit, runner_up, score_all)
 from .locate import FLAG, TAU_STIFFNESS, Allowance, align, compare, locate
 from .simulator import SimInput, Simulator, material_from_record, measure
@@ -47,10 +47,13 @@ class Calibration:
     discrepancy_source: str = DEFAULT_DISCREPANCY.source
     #: the references' stated loading rates, mm/s (shared conditions: in the calibration)
     rates_mm_per_s: list[float] = field(default_factory=list)
+    #: the discrepancy's shared part, the references' mean residual (fit.MeanDiscrepancy.to_dict)
+    discrepancy_mean: dict | None = None
 
     @property
     def discrepancy(self) -> Discrepancy:
-        return Discrepancy(tuple(self.discrepancy_sd_rel), tuple(self.discrepancy_rho), self.discrepancy_source)
+        return Discrepancy(tuple(self.discrepancy_sd_rel), tuple(self.discrepancy_rho), self.discrepancy_source,
+                           MeanDiscrepancy.from_dict(self.discrepancy_mean))
 
     def to_dict(self) -> dict:
         return {"ft_MPa": self.ft_Pa / 1e6, "GF_N_per_m": self.GF_N_per_m,
@@ -65,6 +68,9 @@ class Calibration:
 _CAL_CACHE: dict = {}
 #: stage name of the persisted reference calibration (:func:`calibrate_references`, ``cache_dir``)
 CAL_STAGE = "reference_calibration"
+#: what a persisted calibration holds, in its key: a file written by code that stored less is
+#: not reused (2: with the discrepancy's mean residual)
+CAL_FORMAT = "reference-calibration-2"
 
 
 def _digest_value(h, v) -> None:
@@ -118,6 +124,7 @@ def calibration_key(refs: Sequence[Record], simulator, budget: int) -> str:
     """Content key of a reference calibration: SHA-256 over the references' digests
     (:func:`record_digest`, in order), :func:`simulator_identity` and the budget."""
     h = hashlib.sha256()
+    h.update(CAL_FORMAT.encode())
     for r in refs:
         h.update(record_digest(r).encode())
     h.update(json.dumps(simulator_identity(simulator), sort_keys=True, default=str).encode())
@@ -208,7 +215,9 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     30 % scatter) keeps GF where the curves do not inform it (a brittle drop after the peak leaves
     ft and GF traded against each other through the size effect).  The compliance of each
     reference by the linear least squares of compliance.quick_fit at every step; the normal
-    compliance = their mean.  Before that, when every reference has a net-deflection channel, the
+    compliance = their mean.  The likelihood's discrepancy comes from the calibrated references'
+    residuals: its mean (their mean residual, taken off every record's) and its sd about it
+    (:func:`dem.diagnosis.fit.discrepancy_from_references`).  Before that, when every reference has a net-deflection channel, the
     stated E is scaled by the references' flexural-to-stated modulus ratio (:func:`_E_factor`),
     and the baseline of a record uses the record's stated E times that ratio.
 
@@ -263,8 +272,9 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     Cs, rms, cmps = state[tuple(np.round(res.x, 10))]
     cal = Calibration(ft0 * math.exp(res.x[0]), GF0 * math.exp(res.x[1]), float(np.mean(Cs)), len(refs), calls[0],
                       [str(r.path) for r in refs], Cs, rms, Allowance.from_references(cmps, als), Ef)
-    disc = discrepancy_from_references(cmps, [al.peak_N for al in als])
+    disc = discrepancy_from_references(cmps, [al.peak_N for al in als], als)
     cal.discrepancy_sd_rel, cal.discrepancy_rho, cal.discrepancy_source = disc.sd_rel, disc.rho, disc.source
+    cal.discrepancy_mean = disc.mean.to_dict() if disc.mean is not None else None
     cal.rates_mm_per_s = [float(r.setup.rate_mm_per_s) for r in refs]
     _CAL_CACHE[key] = cal
     if cache_file is not None:
@@ -490,7 +500,9 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     al.normal_compliance_m_per_N = C0
     al.discrepancy = cal.discrepancy if cal is not None else DEFAULT_DISCREPANCY
     if cal is not None and not _same_geometry(rec, refs):
-        al.discrepancy = al.discrepancy.at_least(DEFAULT_DISCREPANCY, "the record's geometry differs: at least the default")
+        # the references' shared error belongs to their geometry: not carried to another one
+        al.discrepancy = al.discrepancy.at_least(DEFAULT_DISCREPANCY, "the record's geometry differs: at least the "
+                                                                      "default").without_mean("no mean residual")
     if cal is not None and len(cal.per_reference_compliance) > 1 and cal.compliance_m_per_N > 0:
         al.compliance_rel_sd = float(np.std(cal.per_reference_compliance, ddof=1) / cal.compliance_m_per_N)
     notes += al.notes

@@ -9,10 +9,18 @@ is Gaussian,
     δ ~ AR(1) within each curve segment, marginal sd s_δ, lag-1 correlation ρ,
 
 the model discrepancy δ: how a calibrated baseline differs from a normal specimen of another
-simulator or of the lab (packing scatter, the surrogate's form).  Its size is **learned from the
-references** (:func:`discrepancy_from_references`: s_δ = the rms of the references' residuals
-after the calibration, relative to their peaks, at least CURVE_MODEL_ERROR; ρ their pooled lag-1
-autocorrelation); without references the stated defaults DEFAULT_DISCREPANCY.  With
+simulator or of the lab (packing scatter, the surrogate's form).  It is **learned from the
+references** (:func:`discrepancy_from_references`).  With two or more, δ = peak·μ + η: μ, the
+references' mean residual after their calibration (each of its own peak,
+:class:`MeanDiscrepancy`), is the part every normal specimen shares — the surrogate's form of the
+curve, the machine, the shared conditions — and is taken off the record's residual, so that only
+what differs between the record and its references is evidence (Kennedy & O'Hagan 2001, JRSS B
+63:425, a discrepancy with a mean; here its mean is estimated from the references, not given a
+prior); η, the specimen's own part, has s_δ = the rms of the references' residuals about μ with
+the n/(n − 1) of a sample variance (at least CURVE_MODEL_ERROR) and ρ their pooled lag-1
+autocorrelation, its variance s_δ²·(1 + 1/n) for a record (μ's own error from n references).
+With one reference: no mean, s_δ the rms of its residual; without references the stated
+defaults DEFAULT_DISCREPANCY.  With
 σ² = noise² + s_δ² and ρ' = ρ·s_δ²/σ² each segment's −2 ln L is the exact AR(1) quadratic form
 [x₀² + Σ(xᵢ − ρ'xᵢ₋₁)²/(1 − ρ'²)]/σ² (the log-determinant is the same for every candidate and
 left out); the peak load and the displacement at peak are one observation each with variance σ².
@@ -64,10 +72,11 @@ from dem.lab.records import effective_sample_size
 
 from . import effects
 from .effects.base import CRACK_IN_FIT
-from .locate import FLAG, PEAK_WEIGHT, Aligned, Comparison, Mismatch, compare, locate
+from .locate import FLAG, N_GRID, N_GRID_DEFL, PEAK_WEIGHT, Aligned, Comparison, Mismatch, compare, locate
 from .simulator import SimCurve, SimInput, Simulator, measure
 
-__all__ = ["Evaluator", "CandidateFit", "Discrepancy", "DEFAULT_DISCREPANCY", "discrepancy_from_references",
+__all__ = ["Evaluator", "CandidateFit", "Discrepancy", "MeanDiscrepancy", "DEFAULT_DISCREPANCY",
+           "discrepancy_from_references", "mean_from_references",
            "neg2_log_lik", "refit", "score_all", "decide", "runner_up", "TWO_LN_B_MIN", "AMBIGUOUS_2LNB"]
 
 #: 2·ln(Bayes factor) over the baseline below which the answer is ``none`` (Kass & Raftery 1995:
@@ -81,23 +90,85 @@ PRIOR_NONE = 0.5
 
 
 @dataclass(frozen=True)
+class MeanDiscrepancy:
+    """The part of the model discrepancy every normal specimen shares: the references' mean
+    residual after their calibration, each of its own peak (record − model; what the calibrated
+    baseline gets wrong alike on every specimen of the batch — the surrogate's form of the curve,
+    the machine, the shared conditions).  A record's residual is taken about it (r − peak·μ) before
+    its likelihood: only what differs between the record and its references is evidence.
+
+    rising : (N_GRID,) on the rising crosshead grid (the same relative positions, 0 … the peak's
+        displacement, on every record); post_u_m, post : the post-peak branch against the
+        displacement after the half-drop point [m] (0 outside the references' common range);
+    defl : (N_GRID_DEFL,) on the net-deflection grid, or () when a reference has none;
+    peak : the two peak observations (peak load, displacement at peak); n : references."""
+
+    rising: tuple
+    post_u_m: tuple
+    post: tuple
+    defl: tuple
+    peak: tuple
+    n: int
+
+    def to_dict(self) -> dict:
+        return {"rising": list(self.rising), "post_u_m": list(self.post_u_m), "post": list(self.post),
+                "defl": list(self.defl), "peak": list(self.peak), "n": self.n}
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> "MeanDiscrepancy | None":
+        if not d:
+            return None
+        return cls(tuple(d["rising"]), tuple(d["post_u_m"]), tuple(d["post"]), tuple(d["defl"]), tuple(d["peak"]),
+                   int(d["n"]))
+
+    def of(self, aligned: Aligned, lengths: tuple) -> tuple[list[np.ndarray], np.ndarray]:
+        """The mean residual [N] at the record's own segment samples (lengths: of its rising,
+        post-peak and net-deflection segments) and at its two peak observations."""
+        pk = aligned.peak_N
+        n0, n1, n2 = lengths
+        out = [_resample(self.rising, n0) * pk]
+        if n1 and self.post_u_m and aligned.post_x_m is not None:
+            u = np.asarray(aligned.post_x_m, float) - aligned.x_half_m
+            out.append(np.interp(u, self.post_u_m, self.post, left=0.0, right=0.0) * pk)
+        else:
+            out.append(np.zeros(n1))
+        out.append(_resample(self.defl, n2) * pk if self.defl else np.zeros(n2))
+        return out, np.asarray(self.peak, float) * pk
+
+
+def _resample(v, n: int) -> np.ndarray:
+    """``v`` (on equally spaced relative positions 0 … 1) at ``n`` such positions."""
+    v = np.asarray(v, float)
+    if n == len(v):
+        return v
+    if n == 0 or len(v) == 0:
+        return np.zeros(n)
+    return np.interp(np.linspace(0.0, 1.0, n), np.linspace(0.0, 1.0, len(v)), v)
+
+
+@dataclass(frozen=True)
 class Discrepancy:
     """The model discrepancy of the likelihood, per curve segment (rising crosshead grid,
     post-peak samples, net-deflection grid): marginal sd (of the record's peak) and lag-1
-    correlation on the segment's samples, with where they came from.  The two peak observations
-    take the rising segment's sd."""
+    correlation on the segment's samples, with where they came from; with references also its
+    mean (:class:`MeanDiscrepancy`), the sd then being the specimen-to-specimen part about it.
+    The two peak observations take the rising segment's sd."""
 
     sd_rel: tuple = (0.05, 0.05, 0.05)
     rho: tuple = (0.9, 0.9, 0.9)
     source: str = "default"
+    mean: MeanDiscrepancy | None = None
 
     def to_dict(self) -> dict:
         return {"sd_of_peak": list(self.sd_rel), "rho": list(self.rho), "segments": list(SEGMENTS),
-                "source": self.source}
+                "source": self.source, "mean_from_references": self.mean is not None}
 
     def at_least(self, other: "Discrepancy", why: str) -> "Discrepancy":
         return Discrepancy(tuple(max(a, b) for a, b in zip(self.sd_rel, other.sd_rel)), self.rho,
-                           f"{self.source}; {why}")
+                           f"{self.source}; {why}", self.mean)
+
+    def without_mean(self, why: str) -> "Discrepancy":
+        return Discrepancy(self.sd_rel, self.rho, f"{self.source}; {why}") if self.mean is not None else self
 
 
 SEGMENTS = ("rising", "post_peak", "net_deflection")
@@ -122,18 +193,58 @@ def _segments(cmp: Comparison) -> tuple[list[np.ndarray], np.ndarray]:
     return segs, peak
 
 
-def discrepancy_from_references(cmps: list[Comparison], peaks_N: list[float]) -> Discrepancy:
-    """s_δ and ρ per segment from the references' comparisons after their calibration: s_δ = rms
-    of the segment's residuals over each record's peak (at least CURVE_MODEL_ERROR), ρ = the
-    pooled lag-1 autocorrelation Σ xᵢxᵢ₋₁ / Σ xᵢ² (clipped to [0, RHO_MAX]); the default where
-    no reference has the segment."""
+#: points of the common post-peak axis of :func:`mean_from_references`
+N_POST_MEAN = 200
+
+
+def mean_from_references(cmps: list[Comparison], aligned: list[Aligned]) -> MeanDiscrepancy | None:
+    """The references' mean residual after their calibration, each of its own peak
+    (:class:`MeanDiscrepancy`): elementwise on the rising and net-deflection grids (the same
+    relative positions on every record), on a common axis of displacement after the half drop for
+    the post-peak samples (the range every reference covers).  None with fewer than 2 references
+    (one reference's residual is its own scatter as much as a shared error)."""
+    if len(cmps) < 2:
+        return None
+    segs = [(_segments(c), al.peak_N) for c, al in zip(cmps, aligned)]
+    rising = np.mean([_resample(sg[0][0] / pk, N_GRID) for sg, pk in segs], axis=0)
+    peak = np.mean([sg[1] / pk for sg, pk in segs], axis=0) if all(len(sg[1]) == 2 for sg, _ in segs) else np.zeros(2)
+    defl = ()
+    if all(len(sg[0][2]) for sg, _ in segs):
+        defl = tuple(np.mean([_resample(sg[0][2] / pk, N_GRID_DEFL) for sg, pk in segs], axis=0))
+    post_u, post = (), ()
+    us = [np.asarray(al.post_x_m, float) - al.x_half_m if al.post_x_m is not None and len(al.post_x_m) > 1 else None
+          for al in aligned]
+    if all(u is not None for u in us):
+        lo, hi = max(float(u.min()) for u in us), min(float(u.max()) for u in us)
+        if hi > lo:
+            ax = np.linspace(lo, hi, N_POST_MEAN)
+            post = tuple(np.mean([np.interp(ax, u, sg[0][1] / pk) for u, (sg, pk) in zip(us, segs)], axis=0))
+            post_u = tuple(ax)
+    return MeanDiscrepancy(tuple(rising), post_u, post, defl, tuple(peak), len(cmps))
+
+
+def discrepancy_from_references(cmps: list[Comparison], peaks_N: list[float],
+                                aligned: list[Aligned] | None = None) -> Discrepancy:
+    """s_δ and ρ per segment from the references' comparisons after their calibration.
+
+    Without ``aligned`` (or with fewer than 2 references): s_δ = rms of the segment's residuals
+    over each record's peak (at least CURVE_MODEL_ERROR), ρ = the pooled lag-1 autocorrelation
+    Σ xᵢxᵢ₋₁ / Σ xᵢ² (clipped to [0, RHO_MAX]); the default where no reference has the segment.
+    With ``aligned`` of 2 or more references: the mean residual μ (:func:`mean_from_references`)
+    is the discrepancy's shared part, and s_δ, ρ are those of the residuals about it, s_δ² with
+    the n/(n − 1) of a sample variance about a sample mean (at least CURVE_MODEL_ERROR)."""
     if not cmps:
         return DEFAULT_DISCREPANCY
+    mu = mean_from_references(cmps, aligned) if aligned is not None else None
     sds, rhos = [], []
     for j in range(len(SEGMENTS)):
         ss, n, num, den = 0.0, 0, 0.0, 0.0
-        for c, pk in zip(cmps, peaks_N):
-            x = _segments(c)[0][j] / pk
+        for k, (c, pk) in enumerate(zip(cmps, peaks_N)):
+            segs, _ = _segments(c)
+            x = segs[j]
+            if mu is not None:
+                x = x - mu.of(aligned[k], tuple(len(v) for v in segs))[0][j]
+            x = x / pk
             ss += float(np.dot(x, x))
             n += len(x)
             if len(x) > 1:
@@ -143,11 +254,13 @@ def discrepancy_from_references(cmps: list[Comparison], peaks_N: list[float]) ->
             sds.append(DEFAULT_DISCREPANCY.sd_rel[j])
             rhos.append(DEFAULT_DISCREPANCY.rho[j])
             continue
-        sds.append(max(math.sqrt(ss / n), CURVE_MODEL_ERROR))
+        corr = mu.n / (mu.n - 1.0) if mu is not None else 1.0
+        sds.append(max(math.sqrt(corr * ss / n), CURVE_MODEL_ERROR))
         rhos.append(min(max(num / den if den > 0 else 0.0, 0.0), RHO_MAX))
-    return Discrepancy(tuple(sds), tuple(rhos), f"{len(cmps)} reference(s): rms " + ", ".join(
+    about = " about their mean residual" if mu is not None else ""
+    return Discrepancy(tuple(sds), tuple(rhos), f"{len(cmps)} reference(s): rms{about} " + ", ".join(
         f"{s} {100 * v:.1f} %" for s, v in zip(SEGMENTS, sds)) + " of the peak, lag-1 correlation "
-        + ", ".join(f"{v:.3f}" for v in rhos))
+        + ", ".join(f"{v:.3f}" for v in rhos), mu)
 
 
 def _discrepancy(aligned) -> Discrepancy:
@@ -170,11 +283,19 @@ def neg2_log_lik(cmp: Comparison, aligned: Aligned) -> float:
     peak observations with the rising segment's σ²."""
     d = _discrepancy(aligned)
     segs, peak = _segments(cmp)
+    infl = 1.0
+    if d.mean is not None:  # about the shared part; its estimate from n references adds s_δ²/n
+        mseg, mpeak = d.mean.of(aligned, tuple(len(x) for x in segs))
+        segs = [x - m for x, m in zip(segs, mseg)]
+        if len(peak) == len(mpeak):
+            peak = peak - mpeak
+        infl = 1.0 + 1.0 / d.mean.n
     q = 0.0
     for j, x in enumerate(segs):
         sd = d.sd_rel[j] * aligned.peak_N
-        s2 = aligned.noise_N ** 2 + sd * sd
-        q += _ar1(x, s2, d.rho[j] * sd * sd / s2)
+        s2d = infl * sd * sd
+        s2 = aligned.noise_N ** 2 + s2d
+        q += _ar1(x, s2, d.rho[j] * s2d / s2)
         if j == 0:
             q += float(np.dot(peak, peak)) / s2
     return q

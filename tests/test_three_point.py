@@ -270,6 +270,7 @@ def test_convergence_runs_finer_spheres_and_keeps_the_stated_size_as_the_result(
     assert cv["converged"] == (abs(ch["peak_load_change_percent"]) <= 3.0)
     assert ch["peak_change_se_percent"] is None  # one seed
     assert "peak_error_percent" in cv["levels"][1]
+    assert all(lv["failure_mode"] == [m] for lv, m in zip(cv["levels"], ["flexural", "flexural"]))
 
 
 def test_predict_convergence_one_level_is_refused_in_one_line(tmp_path):
@@ -301,7 +302,8 @@ def test_report_overlays_a_record_and_its_prediction(tmp_path):
     pred["convergence"] = {"levels": [dict(particle_diameter_mm=5.0, n_spheres=3000, n_seeds=2, peak_load_N=3300.0,
                                            peak_load_sd_N=50.0, peak_error_percent=-4.5),
                                       dict(particle_diameter_mm=4.0, n_spheres=5900, n_seeds=2, peak_load_N=3500.0,
-                                           peak_load_sd_N=60.0, peak_error_percent=1.3)],
+                                           peak_load_sd_N=60.0, peak_error_percent=1.3, valid=False,
+                                           failure_mode=["flexural", "crack off the notch"])],
                            "changes": [dict(from_mm=5.0, to_mm=4.0, peak_load_change_percent=6.06,
                                             peak_change_se_percent=1.7)],
                            "tol_percent": 3.0, "converged": False, "resolved": True,
@@ -313,6 +315,7 @@ def test_report_overlays_a_record_and_its_prediction(tmp_path):
     sec = sec[:sec.index("</section>")]
     assert "NOT converged (+6.1 % at 4 mm, tol 3 %)" in sec
     assert "Sphere-size check of nb1" in sec and "+1.3 %" in sec and "1.7 %" in sec and "5900" in sec
+    assert "no: crack off the notch" in sec  # a level with a run that did not fail by the notch crack
     # without predictions the section says why
     out = report.build_report(tmp_path / "r2.html", experiments_csv="data/seed/flexure_tests.csv")
     assert "No record predictions in this run" in out.read_text()

@@ -307,7 +307,8 @@ def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), thread
     lv = []
     for r in runs:
         row = {k: r[k] for k in keep if k in r}
-        row.update(n_seeds=len(r["seeds"]), n_spheres=int(np.mean(r["n_spheres"])), valid=all(r["valid"]))
+        row.update(n_seeds=len(r["seeds"]), n_spheres=int(np.mean(r["n_spheres"])), valid=all(r["valid"]),
+                   failure_mode=list(r["failure_mode"]))
         lv.append(row)
     out = dict(runs[0])
     out["convergence"] = dict(levels=lv, refine_ratio=REFINE_RATIO, **convergence_verdict(lv, tol))

@@ -82,8 +82,9 @@ def _run(args) -> int:
         print(f"sphere-size check    {'converged' if cv['converged'] else 'NOT converged'}: {cv['criterion']}")
         for lv in cv["levels"]:
             err = f"   {lv['peak_error_percent']:+.1f} % vs record" if "peak_error_percent" in lv else ""
+            bad = [m for m in lv.get("failure_mode", []) if m != "flexural"]
             print(f"  {lv['particle_diameter_mm']:6.3g} mm  {lv['n_spheres']:7d} spheres  peak {lv['peak_load_N']:9.1f} "
-                  f"+- {lv['peak_load_sd_N']:.1f} N{err}")
+                  f"+- {lv['peak_load_sd_N']:.1f} N{err}" + (f"   NOT VALID: {', '.join(bad)}" if not lv["valid"] else ""))
         for c in cv["changes"]:
             se = c["peak_change_se_percent"]
             print(f"  {c['from_mm']:.3g} -> {c['to_mm']:.3g} mm: peak {c['peak_load_change_percent']:+.1f} %"

@@ -778,9 +778,11 @@ def _convergence_table(d) -> str:
                      f"{lv['peak_error_percent']:+.1f} %" if _finite(lv.get("peak_error_percent")) else "—",
                      f"{lv['load_at_0p1mm_error_percent']:+.1f} %" if _finite(lv.get("load_at_0p1mm_error_percent")) else "—",
                      f"{lv['work_error_percent']:+.1f} %" if _finite(lv.get("work_error_percent")) else "—",
-                     _g(lv.get("rel_ductility"), 4)])
+                     _g(lv.get("rel_ductility"), 4),
+                     "yes" if lv.get("valid", True) else "no: " + _e(", ".join(m for m in lv.get("failure_mode", [])
+                                                                           if m != "flexural") or "see the JSON")])
     head = ["sphere mm", "spheres", "seeds", "peak N (mean ± s.d.)", "peak change on refining", "s.e. of change",
-            "peak error", "load at 0.1 mm error", "work error", "relDuctility"]
+            "peak error", "load at 0.1 mm error", "work error", "relDuctility", "every run flexural"]
     return (f'<p>Sphere-size check of {_e(d.get("record", ""))}: {_e(cv["criterion"])} — '
             f'<b>{"converged" if cv["converged"] else "not converged"}</b>.</p>' + _table(head, rows))
 

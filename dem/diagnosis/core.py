@@ -217,8 +217,8 @@ def calibrate_references(refs: Sequence[Record], simulator: Simulator, budget: i
     reference by the linear least squares of compliance.quick_fit at every step; the normal
     compliance = their mean.  The likelihood's discrepancy comes from the calibrated references'
     residuals: its mean (their mean residual, taken off every record's) and its sd about it
-    (:func:`dem.diagnosis.fit.discrepancy_from_references`).  Before that, when every reference has a net-deflection channel, the
-    stated E is scaled by the references' flexural-to-stated modulus ratio (:func:`_E_factor`),
+    (:func:`dem.diagnosis.fit.discrepancy_from_references`).  Before that, when every reference
+    has a net-deflection channel, the stated E is scaled by the references' flexural-to-stated modulus ratio (:func:`_E_factor`),
     and the baseline of a record uses the record's stated E times that ratio.
 
     Cached by content (:func:`calibration_key`: the references' values, the simulator's settings,

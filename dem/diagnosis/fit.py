@@ -21,7 +21,7 @@ the n/(n − 1) of a sample variance (at least CURVE_MODEL_ERROR) and ρ their p
 autocorrelation, its variance s_δ²·(1 + 1/n) for a record (μ's own error from n references).
 With one reference: no mean, s_δ the rms of its residual; without references the stated
 defaults DEFAULT_DISCREPANCY.  With
-σ² = noise² + s_δ² and ρ' = ρ·s_δ²/σ² each segment's −2 ln L is the exact AR(1) quadratic form
+σ² = noise² + s_δ² (s_δ²·(1 + 1/n) with a mean) and ρ' = ρ·s_δ²/σ² (the same) each segment's −2 ln L is the exact AR(1) quadratic form
 [x₀² + Σ(xᵢ − ρ'xᵢ₋₁)²/(1 − ρ'²)]/σ² (the log-determinant is the same for every candidate and
 left out); the peak load and the displacement at peak are one observation each with variance σ².
 The record's crack position is one more Gaussian observation: χ²_crack = (distance from where

@@ -6,7 +6,10 @@ simulator the diagnosis uses, and each record is diagnosed against its batch's t
 
 The truth files (``truth/<id>.json``, outside the record folders) are read only after every
 record of a split has been diagnosed, to score.  The heldout split is scored and printed first;
-``--split dev`` scores only the dev split (the one used while developing).
+``--split dev`` scores only the dev split (the one used while developing).  Splits
+(:data:`SPLIT_FOLDERS`): dev = batches A, B and C (C was held out until its one scoring on
+2026-12-17), heldout = batch D (2026-12-21).  On dev, every reference is also diagnosed against
+each other batch's two references (the cross-batch nulls).
 
     python benchmarks/bench_diagnosis_yade.py [--split heldout|dev|all] [--simulator hinge|dem]
         [--budget N] [--json OUT]

@@ -1,7 +1,8 @@
 """data/calibration_default.json (the DEM simulator's calibration when none is given) is kept in
 step with the code: its parameters, re-measured on the specimens it names, reach what it says they
-reach (the elastic figures to 1e-5, the strengths within the calibration's tolerance: see below).  When this fails, the solver, the packing or the virtual tests changed: regenerate it with
-``python data/make_calibration_default.py``."""
+reach (the elastic figures to 1e-5, the strengths within the calibration's tolerance: see
+below).  When this fails, the solver, the packing or the virtual tests changed: regenerate it
+with ``python data/make_calibration_default.py``."""
 import json
 from pathlib import Path
 

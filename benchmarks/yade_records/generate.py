@@ -33,12 +33,13 @@ SCRIPT = HERE / "yade_beam.py"
 #: settings of every YADE run (all classes alike)
 YADE_COMMON = {"VEL": "0.1", "RAMP_S": "0.0015", "STOP_FRAC": "0.6", "HEAD_MAX_MM": "0.45",
                "SPHERES_IN_CELL": "1000", "REC_EVERY": "10"}
-#: batch -> split.  Batch D is held out: never to be used for a decision.  Batch C was the
+#: batch -> split.  Batch E is held out: never to be used for a decision.  Batch D was held out
+#: until its one scoring (2026-12-21) and is dev data now.  Batch C was the
 #: held-out batch until its one scoring (2026-12-17); having been looked at, it is dev data now
 #: (SPLIT.md).  Its folder stays under out/heldout/C so that earlier figures can be re-run.
-SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "heldout"}
+SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "heldout"}
 #: where a batch's records live (out/<folder>/<batch>/): the split they were made for
-FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2"}
+FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3"}
 #: (batch, case key, effect, YADE environment of the effect, post-processing parameters, packing seed)
 CASES = [
     ("A", "ref1", "none", {}, {}, 101),
@@ -79,6 +80,21 @@ CASES = [
     # diagnosed): null cases diagnosed against the two references, as a user's normal beam would be
     ("D", "null1", "none", {}, {}, 409),
     ("D", "null2", "none", {}, {}, 410),
+    # batch E (2026-12-21, held out; D was scored once and is dev data now).  Rule fixed before any
+    # E run: each parameter drawn once from numpy default_rng(20261221), in this order, uniform
+    # over batches A-C's range (mu 0.25-0.6; flaw side +-1, |x| 30-120 mm, depth 20-40 mm; surface
+    # damage 15-25 mm x 0.4-0.6; softening: relDuctility 30 x or / a factor 2-3, direction +-1;
+    # cov 0.25-0.35; compliance 4e-9-1.5e-8 m/N), rounded; new seeds 501-510, two normal beams
+    ("E", "ref1", "none", {}, {}, 501),
+    ("E", "ref2", "none", {}, {}, 502),
+    ("E", "rf", "roller_friction", {"MU": "0.54"}, {}, 503),
+    ("E", "flaw", "flaw", {"FLAW_X_MM": "-100", "FLAW_DEPTH_MM": "24"}, {}, 504),
+    ("E", "sd", "surface_damage", {"SD_THICK_MM": "16", "SD_DAMAGE": "0.55"}, {}, 505),
+    ("E", "soft", "softening", {"RELDUCT": "10.7"}, {}, 506),
+    ("E", "scat", "strength_scatter", {"SCATTER_COV": "0.28", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "5107"}, {}, 507),
+    ("E", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.39e-8}, 508),
+    ("E", "null1", "none", {}, {}, 509),
+    ("E", "null2", "none", {}, {}, 510),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601

@@ -7,12 +7,12 @@ simulator the diagnosis uses, and each record is diagnosed against its batch's t
 The truth files (``truth/<id>.json``, outside the record folders) are read only after every
 record of a split has been diagnosed, to score.  The heldout split is scored and printed first;
 ``--split dev`` scores only the dev split (the one used while developing).  Splits
-(:data:`SPLIT_FOLDERS`): dev = batches A, B and C (C was held out until its one scoring on
-2026-12-17), heldout = batch D (2026-12-21).  On dev, every reference is also diagnosed against
+(:data:`SPLIT_FOLDERS`): dev = batches A–D (C and D were held out until their one scoring, on
+2026-12-17 and 2026-12-21), heldout = batch E (2026-12-21).  On dev, every reference is also diagnosed against
 each other batch's two references (the cross-batch nulls).
 
     python benchmarks/bench_diagnosis_yade.py [--split heldout|dev|all] [--simulator hinge|dem]
-        [--budget N] [--json OUT]
+        [--budget N] [--batches A,B] [--no-cross] [--json OUT]
 
 Printed: one line per record (split, batch, id, named effect, its posterior probability, the true
 effect once scored), then per split the number named right, the false alarms among the nulls
@@ -40,32 +40,34 @@ from dem.diagnosis.registry import make_simulator
 ROOT = Path(__file__).resolve().parent / "yade_records" / "out"
 
 
-#: the batch folders of each split (yade_records/SPLIT.md): batch C was the held-out batch until its
-#: one scoring on 2026-12-17 and is dev data since; batch D (2026-12-21) is held out
-SPLIT_FOLDERS = {"dev": ["dev/A", "dev/B", "heldout/C"], "heldout": ["heldout2/D"]}
+#: the batch folders of each split (yade_records/SPLIT.md): batches C and D were held out until
+#: their one scoring (C on 2026-12-17, D on 2026-12-21) and are dev data since; batch E (made
+#: 2026-12-21, later) is held out
+SPLIT_FOLDERS = {"dev": ["dev/A", "dev/B", "heldout/C", "heldout2/D"], "heldout": ["heldout3/E"]}
 
 
-def batches(split: str) -> list[Path]:
-    return [ROOT / f for f in SPLIT_FOLDERS[split] if (ROOT / f / "companions.yaml").is_file()]
+def batches(split: str, only=None) -> list[Path]:
+    return [ROOT / f for f in SPLIT_FOLDERS[split] if (ROOT / f / "companions.yaml").is_file()
+            and (not only or Path(f).name in only)]
 
 
 def _refs(b: Path) -> list[str]:
     return sorted(r for r in yaml.safe_load((b / "companions.yaml").read_text()) if "_ref" in r)
 
 
-def run_split(split: str, simulator, budget: int, cache_dir) -> list[dict]:
+def run_split(split: str, simulator, budget: int, cache_dir, only=None, cross: bool = True) -> list[dict]:
     """Diagnose every record of ``split`` (no truth read here).  Then, where the split has two or
     more batches, the cross-batch nulls: each batch's references diagnosed against every other
     batch's two (every batch is the same YADE model on other packings, so a reference of one is a
     normal beam for another) — a null diagnosed against two references, as a user's normal beam
     would be (within a batch a reference has only the other one)."""
     rows = []
-    bs = batches(split)
+    bs = batches(split, only)
     jobs = []
     for b in bs:
         comp = yaml.safe_load((b / "companions.yaml").read_text())
         jobs += [(b, rid, b.name, [b / r for r in comp[rid]]) for rid in sorted(comp)]
-    for b in bs:
+    for b in bs if cross else []:
         for nb in bs:
             if nb is not b:
                 jobs += [(b, rid, f"{b.name}/{nb.name}", [nb / r for r in _refs(nb)]) for rid in _refs(b)]
@@ -116,15 +118,18 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=int, default=40)
     ap.add_argument("--cache-dir", default=None, help="reference-calibration stage files (reused)")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--batches", default=None, help="only these batches of the split, comma-separated (e.g. A,D)")
+    ap.add_argument("--no-cross", action="store_true", help="leave out the cross-batch nulls")
     a = ap.parse_args(argv)
+    only = set(a.batches.split(",")) if a.batches else None
     sim = make_simulator(a.simulator)
     splits = ["heldout", "dev"] if a.split == "all" else [a.split]
     results = {}
     for s in splits:
-        if not batches(s):
+        if not batches(s, only):
             print(f"{s}: no records under {', '.join(str(ROOT / f) for f in SPLIT_FOLDERS[s])}")
             continue
-        rows = run_split(s, sim, a.budget, a.cache_dir)
+        rows = run_split(s, sim, a.budget, a.cache_dir, only, not a.no_cross)
         results[s] = {"rows": rows, **score(rows)}
     for s in splits:
         if s not in results:

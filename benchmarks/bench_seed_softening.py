@@ -9,8 +9,14 @@ calibrated by the virtual work-of-fracture test at the same sphere size
 over the seeds whose beam broke by a flexural crack) against the lab's recomputed 5.70 and
 6.04 MPa, with relDuctility 30 (YADE's, uncalibrated: --baseline) and calibrated.
 
+With ``--tensile-target direct`` the calibration's stresses are first scaled (ε0 and sigma_t,
+young fixed: exact) so that the model's direct tension test at 10 mm meets the calibration's
+splitting target as an axial strength (fib MC2010 eq. 5.1-8, fctm = α_sp·fct,sp, α_sp = 1.0), as
+``python -m dem predict`` does by default (dem.calibration.predict.match_direct_tension); the
+softening is calibrated after that.
+
 Run: python benchmarks/bench_seed_softening.py --material results/calibration/uniform.h5 [--seeds 3]
-     [--baseline] [--threads 2] [--json]
+     [--baseline] [--tensile-target split|direct] [--threads 2] [--json]
 """
 import argparse
 import csv
@@ -37,6 +43,8 @@ ap.add_argument("--material", default="results/calibration/uniform.h5")
 ap.add_argument("--seeds", type=int, default=3)
 ap.add_argument("--threads", type=int, default=None)
 ap.add_argument("--baseline", action="store_true", help="also run the beams with the calibration's relDuctility")
+ap.add_argument("--tensile-target", choices=["split", "direct"], default="split",
+                help="direct: scale the stresses so that the model's direct tension meets alpha_sp x ft_split first")
 ap.add_argument("--json", action="store_true")
 a = ap.parse_args()
 t0 = time.perf_counter()
@@ -44,6 +52,17 @@ say = (lambda m: print(m, file=sys.stderr, flush=True))
 cal = read_calibration(a.material)
 base = cal["params"]
 d_mm = 10.0
+tensile = dict(target=a.tensile_target)
+if a.tensile_target == "direct":
+    from dem.calibration.predict import DIRECT_TENSION_SEEDS, direct_tension_Pa
+    from dem.model import concrete
+
+    target = concrete.fct_from_splitting_MPa(cal["targets"].ft_split / 1e6) * 1e6
+    runs = direct_tension_Pa(base, d_mm, DIRECT_TENSION_SEEDS, a.threads)
+    f = target / float(np.mean(runs))
+    base = replace(base, eps0=base.eps0 * f, sigma_t=base.sigma_t * f)
+    tensile.update(target_MPa=target / 1e6, measured_before_MPa=[r / 1e6 for r in runs], factor=f)
+    say(f"direct tension {np.mean(runs) / 1e6:.3f} MPa against {target / 1e6:.3f} MPa: stresses x {f:.4f}")
 gf = fracture.mc2010_GF_N_per_m(FC_MPA)
 pk = fracture.pack_beam(fracture.wof_beam(d_mm), d_mm, seed=1)
 soft = fracture.calibrate_softening(
@@ -54,7 +73,7 @@ with open("data/seed/flexure_tests.csv") as fh:
 variants = {"calibrated": soft.params}
 if a.baseline:
     variants = {"baseline": base, **variants}
-out = dict(GF_target_N_per_m=gf, softening=soft.to_dict(), beams={})
+out = dict(GF_target_N_per_m=gf, softening=soft.to_dict(), tensile=tensile, beams={})
 for code, sp in specs.items():
     box = Box(float(sp["length_mm"]) * 1e-3, float(sp["width_mm"]) * 1e-3, float(sp["height_mm"]) * 1e-3)
     packs = [pack(box, UniformSizes(diameter=d_mm * 1e-3), seed=s) for s in range(1, a.seeds + 1)]

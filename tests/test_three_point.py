@@ -273,6 +273,35 @@ def test_convergence_runs_finer_spheres_and_keeps_the_stated_size_as_the_result(
     assert all(lv["failure_mode"] == [m] for lv, m in zip(cv["levels"], ["flexural", "flexural"]))
 
 
+def test_direct_tension_target_follows_the_record_and_mc2010(tmp_path):
+    from dem.calibration.predict import direct_tension_target
+    from dem.model import concrete
+
+    t, src = direct_tension_target(rec.load_record(_write(tmp_path / "fc")))
+    assert t == pytest.approx(concrete.fctm_MPa(55.6) * 1e6) and "fctm" in src
+    t, src = direct_tension_target(rec.load_record(_write(tmp_path / "sp", material={"ft_split_MPa": 4.2})))
+    assert t == pytest.approx(4.2e6) and "alpha_sp" in src  # fib MC2010: fctm = 1.0 x fct,sp
+    t, src = direct_tension_target(rec.load_record(_write(tmp_path / "ft", material={"ft_MPa": 3.1,
+                                                                                      "ft_split_MPa": 4.2})))
+    assert t == pytest.approx(3.1e6) and src == "record ft_MPa"
+
+
+def test_match_direct_tension_meets_the_target_by_an_exact_scaling(tmp_path):
+    """The scaling of eps0 and sigma_t (young fixed) moves the direct tension peak by exactly its
+    factor: checked by running the test again on the scaled parameters (not by the formula)."""
+    from dem.calibration.predict import direct_tension_Pa, match_direct_tension
+
+    r = rec.load_record(_write(tmp_path / "fc"))
+    p = CpmParams()
+    dims = (0.05, 0.05, 0.10)  # a small prism of 10 mm spheres: a few hundred, a quick test
+    q, info = match_direct_tension(r, p, 10.0, seeds=(1,), threads=1, dims=dims)
+    assert q.young == p.young and q.rel_ductility == p.rel_ductility
+    assert q.sigma_t / p.sigma_t == pytest.approx(info["factor"]) and q.eps0 / p.eps0 == pytest.approx(info["factor"])
+    assert abs(info["factor"] - 1.0) > 0.05  # a real change: the default CPM's tension is not the target
+    after = direct_tension_Pa(q, 10.0, seeds=(1,), threads=1, dims=dims)[0]
+    assert after == pytest.approx(info["target_MPa"] * 1e6, rel=0.002)  # measured: -0.016 %
+
+
 def test_predict_convergence_one_level_is_refused_in_one_line(tmp_path):
     folder = _write(tmp_path / "nb")
     p = subprocess.run([sys.executable, "-m", "dem", "predict", str(folder), "--convergence", "1"],

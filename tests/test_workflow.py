@@ -33,6 +33,7 @@ def snakemake(workdir, *args, check=True):
         ("packing:\n  models: [cubes]\n", "models"),
         ("colour: red\n", "colour"),
         ("predict:\n  convergence_levels: 1\n", "convergence_levels"),  # a check needs 2 sizes at least
+        ("predict:\n  tensile_target: flexural\n", "tensile_target"),
     ],
 )
 def test_bad_config_stops_before_any_rule_and_names_the_key(tmp_path, bad, key):

@@ -5,8 +5,13 @@ Material: a calibration on virtual material tests (``calibration`` stage file: i
 and targets) carried to the record's stated values by the scaling laws of
 :func:`dem.calibration.material.scale_params` (``ratio="keep"``: E and ft,split exact, fc follows
 ft,split at the calibration's fc/ft,split).  ft,split: the record's ``ft_split_MPa``, else its
-``ft_MPa`` (fib MC2010 eq. 5.1-4, α_sp = 1), else fib MC2010's fctm from ``fc_MPa`` (eq. 5.1-3).
-The CPM's own fracture energy is not a material input: the softening (``rel_ductility``) is
+``ft_MPa`` (fib MC2010 eq. 5.1-8, α_sp = 1), else fib MC2010's fctm from ``fc_MPa`` (eq. 5.1-3).
+With ``tensile="direct"`` (``--tensile-target direct``; the default is ``"split"``), the tensile
+strength a beam cracks at is then set too: the model's direct tension test at the record's sphere
+size is made to meet the record's axial tensile strength (:func:`match_direct_tension`; ft_MPa,
+else α_sp·ft_split, else MC2010's fctm), because the model's ratio of direct to splitting strength
+is its own (0.80–0.83 measured with the pipeline's calibration at 5 and 10 mm) and not concrete's
+(α_sp = 1.0 in MC2010).  The CPM's own fracture energy is not a material input: the softening (``rel_ductility``) is
 calibrated (:mod:`dem.calibration.fracture`) to the record's ``GF_N_per_m``, else fib MC2010's
 73·fcm^0.18 (eq. 5.1-9), by the virtual work-of-fracture test, or, with ``calibrate_on``, to the
 work under those records' own curves.  The sphere size is the material's
@@ -36,6 +41,7 @@ from dem.model import concrete
 from dem.model.cpm import CpmParams
 
 __all__ = ["PredictError", "material_targets", "material_params", "record_beam", "simulate_record",
+           "direct_tension_target", "direct_tension_Pa", "match_direct_tension", "TENSILE_TARGETS",
            "calibrate_for", "predict", "convergence", "convergence_verdict", "REFINE_RATIO", "CONVERGENCE_TOL"]
 
 
@@ -51,7 +57,7 @@ def material_targets(rec: Record, base: Targets) -> tuple[Targets, dict]:
     if m.ft_split_MPa is not None:
         ft, src["ft_split"] = m.ft_split_MPa, "record ft_split_MPa"
     elif m.ft_MPa is not None:
-        ft, src["ft_split"] = concrete.splitting_from_fct_MPa(m.ft_MPa), "record ft_MPa (fib MC2010 5.1-4, alpha_sp 1)"
+        ft, src["ft_split"] = concrete.splitting_from_fct_MPa(m.ft_MPa), "record ft_MPa (fib MC2010 eq. 5.1-8, alpha_sp 1)"
     elif m.fc_MPa is not None:
         ft = concrete.splitting_from_fct_MPa(concrete.fctm_MPa(m.fc_MPa))
         src["ft_split"] = "fib MC2010 fctm(fc) (eq. 5.1-3)"
@@ -86,6 +92,69 @@ def _achieved(cal: dict) -> Targets:
         return Targets(E=float(a["E"]), nu=float(a["nu"]), fc=float(a["fc"]), ft_split=float(a["ft_split"]))
     except (KeyError, TypeError, ValueError, CalibrationError):
         return cal["targets"]
+
+
+#: what a prediction's tensile strength is calibrated to (``predict(tensile=...)``)
+TENSILE_TARGETS = ("direct", "split")
+#: packing seeds of the direct tension test of :func:`match_direct_tension`
+DIRECT_TENSION_SEEDS = (1, 2)
+
+
+def direct_tension_target(rec: Record) -> tuple[float, str]:
+    """The record's axial (direct) tensile strength [Pa] and where it came from: its ``ft_MPa``;
+    else fib MC2010 eq. 5.1-8 from its ``ft_split_MPa`` (fctm = α_sp·fct,sp, α_sp = 1.0); else
+    MC2010's fctm from ``fc_MPa`` (eq. 5.1-3, the mean axial tensile strength)."""
+    m = rec.material
+    if m.ft_MPa is not None:
+        return m.ft_MPa * 1e6, "record ft_MPa"
+    if m.ft_split_MPa is not None:
+        return concrete.fct_from_splitting_MPa(m.ft_split_MPa) * 1e6, "record ft_split_MPa (fib MC2010 eq. 5.1-8, alpha_sp 1)"
+    if m.fc_MPa is not None:
+        return concrete.fctm_MPa(m.fc_MPa) * 1e6, "fib MC2010 fctm(fc) (eq. 5.1-3)"
+    raise PredictError(f"{rec.path}/record.yaml: field 'material': needs ft_MPa, ft_split_MPa or fc_MPa "
+                       "(the tensile strength sets the beam's peak)")
+
+
+def direct_tension_Pa(params: CpmParams, d_mm: float, seeds=DIRECT_TENSION_SEEDS, threads=None,
+                      dims=None) -> list[float]:
+    """Peak stress [Pa] of the virtual direct tension test (:func:`dem.experiments.material_tests.
+    uniaxial_test`, frictionless platens) on the prism of :func:`~dem.experiments.material_tests.
+    specimen_dims_for` for spheres of ``d_mm`` (or ``dims``, (W, W, H) [m]), one per packing seed."""
+    from dem.experiments import material_tests as mt
+    from dem.geometry.sizes import UniformSizes
+
+    spec = UniformSizes(d_mm * 1e-3)
+    dims = mt.specimen_dims_for(spec)[0] if dims is None else dims
+    out = []
+    for s in seeds:
+        pk = mt.specimen("tension", spec, seed=int(s), dims=dims, relax=True)
+        out.append(float(mt.uniaxial_test(pk.positions, pk.radii, params, "tension", threads=threads).peak_stress))
+    return out
+
+
+def match_direct_tension(rec: Record, params: CpmParams, d_mm: float, seeds=DIRECT_TENSION_SEEDS, threads=None,
+                         dims=None, log=None) -> tuple[CpmParams, dict]:
+    """``params`` with the tensile strength of the model's direct tension test, at the record's
+    sphere size, equal to the record's axial tensile strength (:func:`direct_tension_target`).
+
+    Why: the material calibration meets a splitting strength, but a beam cracks in direct tension,
+    and the model's ratio of the two is its own (0.83 for the pipeline's calibration with 5 mm and
+    with 10 mm spheres, where fib MC2010 takes α_sp = 1.0 for concrete).  The scaling is exact: ε0 and
+    sigma_t times f = target / measured, young fixed (every stress of the CPM law scales with
+    young·ε0 at a fixed s = sigma_t/(young·ε0) — :func:`dem.calibration.material.scale_params`),
+    so the elastic modulus is unchanged and the fracture energy, ∝ f², is calibrated after this."""
+    t0 = time.perf_counter()
+    target, src = direct_tension_target(rec)
+    runs = direct_tension_Pa(params, d_mm, seeds, threads, dims)
+    meas = float(np.mean(runs))
+    f = target / meas
+    out = replace(params, eps0=params.eps0 * f, sigma_t=params.sigma_t * f)
+    info = dict(target="direct", target_MPa=target / 1e6, source=src, seeds=list(seeds),
+                measured_before_MPa=[r / 1e6 for r in runs], factor=f, wall_s=time.perf_counter() - t0)
+    if log:
+        log(f"{rec.id}: direct tension {meas / 1e6:.3f} MPa (seeds {list(seeds)}) against {target / 1e6:.3f} MPa "
+            f"({src}): stresses x {f:.4f}")
+    return out, info
 
 
 def particle_mm(rec: Record, override_mm: float | None = None) -> float:
@@ -190,11 +259,20 @@ def calibrate_for(rec: Record, params: CpmParams, d_mm: float, calibrate_on=(), 
 
 
 def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_override_mm=None,
-            calibrate: bool = True, log=None) -> dict:
-    """Predict ``rec`` (see the module doc).  Returns the JSON-ready result dict."""
+            calibrate: bool = True, tensile: str = "split", log=None) -> dict:
+    """Predict ``rec`` (see the module doc).  ``tensile``: "split" (default) — the calibration's
+    splitting strength as scaled; "direct" — the model's direct tension at the record's sphere size
+    is then made to meet the record's axial tensile strength (:func:`match_direct_tension`).
+    Returns the JSON-ready result dict."""
+    if tensile not in TENSILE_TARGETS:
+        raise PredictError(f"tensile: expected one of {', '.join(TENSILE_TARGETS)}, got {tensile!r}")
     t0 = time.perf_counter()
     d_mm = particle_mm(rec, particle_override_mm)
     params, mat_info = material_params(rec, cal)
+    if tensile == "direct":
+        params, mat_info["tensile"] = match_direct_tension(rec, params, d_mm, threads=threads, log=log)
+    else:
+        mat_info["tensile"] = dict(target="split")
     soft = None
     if calibrate:
         params, soft = calibrate_for(rec, params, d_mm, calibrate_on, threads=threads, log=log)
@@ -285,7 +363,8 @@ def convergence_verdict(levels: list[dict], tol: float = CONVERGENCE_TOL) -> dic
 
 
 def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_mm_0=None,
-                levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, log=None) -> dict:
+                levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, tensile: str = "split",
+                log=None) -> dict:
     """:func:`predict` at the material's sphere size and at ``levels − 1`` finer ones (each
     :data:`REFINE_RATIO` smaller, the softening calibrated again to the same target at each), and
     the verdict of :func:`convergence_verdict`.  The sphere size stays the material's: the result
@@ -300,7 +379,7 @@ def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), thread
         if log:
             log(f"{rec.id}: convergence level {k + 1}/{levels}, spheres of {d:.3g} mm")
         runs.append(predict(rec, cal, calibrate_on, seeds, threads, particle_override_mm=d, calibrate=calibrate,
-                            log=log))
+                            tensile=tensile, log=log))
     keep = ("particle_diameter_mm", "peak_load_N", "peak_load_sd_N", "peak_loads_N", "load_at_0p1mm_N", "work_J",
             "rel_ductility", "peak_error_percent", "load_at_0p1mm_error_percent", "work_error_percent", "rmse_N",
             "wall_s")

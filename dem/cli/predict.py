@@ -29,6 +29,9 @@ def register(sub) -> None:
                    help="also run LEVELS - 1 finer sphere sizes (each 1.25 times smaller, softening calibrated "
                         "again) and say whether the peak has converged (within 3 %%); 0: off (default)")
     p.add_argument("--no-softening", action="store_true", help="keep the calibration's rel_ductility")
+    p.add_argument("--tensile-target", choices=["split", "direct"], default="split",
+                   help="split (default): the calibration's splitting strength as scaled; direct: also meet the "
+                        "record's axial tensile strength with the model's direct tension test at its sphere size")
     p.add_argument("--threads", type=int, default=None, help="numba threads")
     p.add_argument("--out", default=None, metavar="JSON", help="also write the result here (atomic)")
     p.add_argument("--json", action="store_true", help="machine-readable result")
@@ -54,7 +57,8 @@ def _run(args) -> int:
             raise ValueError(f"--material {args.material}: file not found (run the calibration: snakemake "
                              f"{DEFAULT_CALIBRATION}, or python -m dem calibrate)") from None
         kw = dict(calibrate_on=on, seeds=tuple(range(1, args.seeds + 1)), threads=args.threads,
-                  calibrate=not args.no_softening, log=lambda m: print(m, file=sys.stderr))
+                  calibrate=not args.no_softening, tensile=args.tensile_target,
+                  log=lambda m: print(m, file=sys.stderr))
         if args.convergence:
             out = convergence(rec, cal, particle_mm_0=args.particle_mm, levels=args.convergence, **kw)
         else:
@@ -77,6 +81,11 @@ def _run(args) -> int:
     print(f"work of fracture     {out['work_of_fracture_N_per_m']:10.1f} N/m (to {out['curve'][-1][0]:.3f} mm)")
     if "rmse_N" in out:
         print(f"rmse vs record       {out['rmse_N']:10.1f} N")
+    ten = (out.get("material") or {}).get("tensile") or {}
+    if ten.get("target") == "direct":
+        print(f"tensile strength     {ten['target_MPa']:10.3f} MPa direct ({ten['source']}); the model's direct "
+              f"tension was {sum(ten['measured_before_MPa']) / len(ten['measured_before_MPa']):.3f} MPa: "
+              f"stresses x {ten['factor']:.4f}")
     if "convergence" in out:
         cv = out["convergence"]
         print(f"sphere-size check    {'converged' if cv['converged'] else 'NOT converged'}: {cv['criterion']}")

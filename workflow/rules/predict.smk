@@ -11,6 +11,7 @@
 #     calibrate_on: {}        # record -> [records whose curves calibrate its softening]
 #     particle_mm: null       # sphere diameter (null: from the record's max_aggregate_mm)
 #     softening: true         # calibrate rel_ductility to the record's GF first (--no-softening)
+#     tensile_target: split   # direct: the direct tension at the record's sphere size also meets its axial ft (--tensile-target)
 #     convergence_levels: 0   # sphere-size check (--convergence N): N - 1 finer sizes, 1.25x each; 0: off
 
 PREDICT = config.get("predict", {}) or {}
@@ -60,6 +61,7 @@ rule predict:
         seeds=int(PREDICT.get("seeds", 3)),
         particle_mm=PREDICT.get("particle_mm"),
         softening=bool(PREDICT.get("softening", True)),
+        tensile=PREDICT.get("tensile_target", "split"),
         convergence_levels=int(PREDICT.get("convergence_levels", 0)),
     threads: threads_of("predict")
     # the longest single job (GF calibration + the record's beam): started as soon as its

@@ -33,13 +33,13 @@ SCRIPT = HERE / "yade_beam.py"
 #: settings of every YADE run (all classes alike)
 YADE_COMMON = {"VEL": "0.1", "RAMP_S": "0.0015", "STOP_FRAC": "0.6", "HEAD_MAX_MM": "0.45",
                "SPHERES_IN_CELL": "1000", "REC_EVERY": "10"}
-#: batch -> split.  Batch E is held out: never to be used for a decision.  Batch D was held out
-#: until its one scoring (2026-12-21) and is dev data now.  Batch C was the
+#: batch -> split.  Batch F is held out: never to be used for a decision.  Batches D and E were
+#: held out until their one scoring (both 2026-12-21) and are dev data now.  Batch C was the
 #: held-out batch until its one scoring (2026-12-17); having been looked at, it is dev data now
 #: (SPLIT.md).  Its folder stays under out/heldout/C so that earlier figures can be re-run.
-SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "heldout"}
+SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "dev", "F": "heldout"}
 #: where a batch's records live (out/<folder>/<batch>/): the split they were made for
-FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3"}
+FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3", "F": "heldout4"}
 #: (batch, case key, effect, YADE environment of the effect, post-processing parameters, packing seed)
 CASES = [
     ("A", "ref1", "none", {}, {}, 101),
@@ -95,6 +95,18 @@ CASES = [
     ("E", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.39e-8}, 508),
     ("E", "null1", "none", {}, {}, 509),
     ("E", "null2", "none", {}, {}, 510),
+    # batch F (2026-12-21, held out; E was scored once and is dev data now): E's rule with
+    # numpy default_rng(20261222), drawn before any F run; new seeds 601-610, two normal beams
+    ("F", "ref1", "none", {}, {}, 601),
+    ("F", "ref2", "none", {}, {}, 602),
+    ("F", "rf", "roller_friction", {"MU": "0.42"}, {}, 603),
+    ("F", "flaw", "flaw", {"FLAW_X_MM": "34", "FLAW_DEPTH_MM": "37"}, {}, 604),
+    ("F", "sd", "surface_damage", {"SD_THICK_MM": "20", "SD_DAMAGE": "0.44"}, {}, 605),
+    ("F", "soft", "softening", {"RELDUCT": "71"}, {}, 606),
+    ("F", "scat", "strength_scatter", {"SCATTER_COV": "0.34", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "6107"}, {}, 607),
+    ("F", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.07e-8}, 608),
+    ("F", "null1", "none", {}, {}, 609),
+    ("F", "null2", "none", {}, {}, 610),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601

@@ -7,8 +7,8 @@ simulator the diagnosis uses, and each record is diagnosed against its batch's t
 The truth files (``truth/<id>.json``, outside the record folders) are read only after every
 record of a split has been diagnosed, to score.  The heldout split is scored and printed first;
 ``--split dev`` scores only the dev split (the one used while developing).  Splits
-(:data:`SPLIT_FOLDERS`): dev = batches A–E (C, D and E were held out until their one scoring, on
-2026-12-17 and 2026-12-21), heldout = batch F (2026-12-21).  On dev, every reference is also diagnosed against
+(:data:`SPLIT_FOLDERS`): dev = batches A–F (C–F were held out until their one scoring, on
+2026-12-17 and 2026-12-21), heldout = batch G (2026-12-21, not yet scored).  On dev, every reference is also diagnosed against
 each other batch's two references (the cross-batch nulls).
 
     python benchmarks/bench_diagnosis_yade.py [--split heldout|dev|all] [--simulator hinge|dem]
@@ -40,10 +40,11 @@ from dem.diagnosis.registry import make_simulator
 ROOT = Path(__file__).resolve().parent / "yade_records" / "out"
 
 
-#: the batch folders of each split (yade_records/SPLIT.md): batches C, D and E were held out until
-#: their one scoring (C on 2026-12-17, D and E on 2026-12-21) and are dev data since; batch F
-#: (made 2026-12-21, after E's scoring) is held out
-SPLIT_FOLDERS = {"dev": ["dev/A", "dev/B", "heldout/C", "heldout2/D", "heldout3/E"], "heldout": ["heldout4/F"]}
+#: the batch folders of each split (yade_records/SPLIT.md): batches C–F were held out until their
+#: one scoring (C on 2026-12-17, D, E and F on 2026-12-21) and are dev data since; batch G (made
+#: 2026-12-21, after F's scoring, not yet scored) is held out
+SPLIT_FOLDERS = {"dev": ["dev/A", "dev/B", "heldout/C", "heldout2/D", "heldout3/E", "heldout4/F"],
+                 "heldout": ["heldout5/G"]}
 
 
 def batches(split: str, only=None) -> list[Path]:

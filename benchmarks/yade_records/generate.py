@@ -33,13 +33,14 @@ SCRIPT = HERE / "yade_beam.py"
 #: settings of every YADE run (all classes alike)
 YADE_COMMON = {"VEL": "0.1", "RAMP_S": "0.0015", "STOP_FRAC": "0.6", "HEAD_MAX_MM": "0.45",
                "SPHERES_IN_CELL": "1000", "REC_EVERY": "10"}
-#: batch -> split.  Batch F is held out: never to be used for a decision.  Batches D and E were
-#: held out until their one scoring (both 2026-12-21) and are dev data now.  Batch C was the
+#: batch -> split.  Batch G is held out: never to be used for a decision.  Batches D, E and F
+#: were held out until their one scoring (all 2026-12-21) and are dev data now.  Batch C was the
 #: held-out batch until its one scoring (2026-12-17); having been looked at, it is dev data now
 #: (SPLIT.md).  Its folder stays under out/heldout/C so that earlier figures can be re-run.
-SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "dev", "F": "heldout"}
+SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "dev", "F": "dev", "G": "heldout"}
 #: where a batch's records live (out/<folder>/<batch>/): the split they were made for
-FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3", "F": "heldout4"}
+FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3", "F": "heldout4",
+          "G": "heldout5"}
 #: (batch, case key, effect, YADE environment of the effect, post-processing parameters, packing seed)
 CASES = [
     ("A", "ref1", "none", {}, {}, 101),
@@ -107,6 +108,19 @@ CASES = [
     ("F", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.07e-8}, 608),
     ("F", "null1", "none", {}, {}, 609),
     ("F", "null2", "none", {}, {}, 610),
+    # batch G (2026-12-21, held out for the next change of the procedure; F was scored once and
+    # is dev data now): E's rule with numpy default_rng(20261223), drawn before any G run; new
+    # seeds 701-710, two normal beams
+    ("G", "ref1", "none", {}, {}, 701),
+    ("G", "ref2", "none", {}, {}, 702),
+    ("G", "rf", "roller_friction", {"MU": "0.44"}, {}, 703),
+    ("G", "flaw", "flaw", {"FLAW_X_MM": "117", "FLAW_DEPTH_MM": "33"}, {}, 704),
+    ("G", "sd", "surface_damage", {"SD_THICK_MM": "23", "SD_DAMAGE": "0.55"}, {}, 705),
+    ("G", "soft", "softening", {"RELDUCT": "62.2"}, {}, 706),
+    ("G", "scat", "strength_scatter", {"SCATTER_COV": "0.3", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "7107"}, {}, 707),
+    ("G", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.2e-8}, 708),
+    ("G", "null1", "none", {}, {}, 709),
+    ("G", "null2", "none", {}, {}, 710),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601

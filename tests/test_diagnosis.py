@@ -280,6 +280,34 @@ def test_align_envelope_constant_deflection_and_a_short_curve(tmp_path):
     assert als.peak_N > 0 and len(als.grid_m) > 0
 
 
+def test_align_leaves_out_the_post_peak_of_a_record_that_never_drops(tmp_path):
+    """align(): a record cut after its peak while its load is still within 5 % of it (a test
+    stopped at failure), has no post-peak branch to compare (locate.NO_DROP = 1 − 2·TAU_PEAK,
+    0.886); the same record cut where it has dropped to 80 % keeps its post-peak samples."""
+    from dem.diagnosis.locate import NO_DROP
+    from dem.lab.records import write_record
+    generate(tmp_path / "n", make_batch(3), None, "seed", seed=4)
+    r = load_record(tmp_path / "n")
+    cv = r.curve.columns()
+    P = cv["load_N"]
+    j = int(np.argmax(P))
+    k = j
+    while k + 1 < len(P) and P[k + 1] >= 0.95 * P[j]:
+        k += 1
+    n_stay = k + 1  # the peak and the samples after it still within 5 % of it
+    after = np.arange(j, len(P))
+    n_drop = int(after[np.argmax(P[after] < 0.8 * P[j])]) + 1
+    assert n_stay >= j + 2 and n_drop > n_stay  # the generator's curve: a rounded peak, then a drop
+    for name, n, kept in (("stay", n_stay, False), ("drop", n_drop, True)):
+        write_record(tmp_path / name, id=name, specimen=r.specimen, setup=r.setup, material=r.material,
+                     curve={k: v[:n] for k, v in cv.items()})
+        al = align(load_record(tmp_path / name))
+        lo = float(np.min(P[j:n]) / P[j])
+        assert (lo > NO_DROP) != kept
+        assert (len(al.post_x_m) > 0) == kept, (name, lo, len(al.post_x_m))
+        assert any("no post-peak branch" in m for m in al.notes) != kept
+
+
 def test_cli_json_stdout_carries_only_the_json(batch_dir, capfd, monkeypatch):
     """With --json, whatever the computation writes to file descriptor 1 (LAPACK prints its
     'DLASCL' complaints there) goes to stderr: stdout parses as JSON."""

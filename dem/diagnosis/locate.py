@@ -48,6 +48,9 @@ __all__ = ["Aligned", "align", "Comparison", "compare", "Mismatch", "locate", "F
 
 FLAG = 2.0
 TAU_PEAK = 0.057  # ASTM C78/C78M precision statement, single-operator CoV
+#: a record has a post-peak branch when its load falls below this fraction of the peak after it:
+#: a drop of more than twice the specimen scatter of the peak (1 − 2·TAU_PEAK)
+NO_DROP = 1.0 - 2.0 * TAU_PEAK
 TAU_STIFFNESS = 0.05
 TAU_PEAK_DISPLACEMENT = 0.10
 #: test-to-test scatter of the machine + seating compliance, relative (assumed: seating on the
@@ -257,6 +260,13 @@ def align(rec) -> Aligned:
     # half the peak, or, for a record stopped higher (at 60 % of its peak, say), halfway between
     # its peak and its lowest post-peak load
     lo = float(np.min(Pk[jp:]) / Pk[jp]) if Pk[jp] > 0 else 0.0
+    if len(px) and lo > NO_DROP:
+        # no softening branch: the load never falls below NO_DROP of the peak after it (the test
+        # stopped at failure, or its logger missed the drop) — nothing to align a model's post-peak
+        # branch on, and where a model snaps through after its own peak is not in the record
+        notes.append(f"the load stays above {100 * lo:.1f} % of the peak after it (> {100 * NO_DROP:.1f} %): no "
+                     f"post-peak branch to compare; its {len(px)} post-peak samples are left out")
+        px, pP = px[:0], pP[:0]
     level = 0.5 if lo < 0.5 else 0.5 * (1.0 + lo)
     below = np.nonzero(Pk[jp:] < level * Pk[jp])[0]
     x_half = float(x[jp + below[0]]) if below.size else float(x[-1])

@@ -33,14 +33,14 @@ SCRIPT = HERE / "yade_beam.py"
 #: settings of every YADE run (all classes alike)
 YADE_COMMON = {"VEL": "0.1", "RAMP_S": "0.0015", "STOP_FRAC": "0.6", "HEAD_MAX_MM": "0.45",
                "SPHERES_IN_CELL": "1000", "REC_EVERY": "10"}
-#: batch -> split.  Batch G is held out: never to be used for a decision.  Batches D, E and F
-#: were held out until their one scoring (all 2026-12-21) and are dev data now.  Batch C was the
+#: batch -> split.  Batch H is held out: never to be used for a decision.  Batches D-G were held
+#: out until their one scoring (all 2026-12-21) and are dev data now.  Batch C was the
 #: held-out batch until its one scoring (2026-12-17); having been looked at, it is dev data now
 #: (SPLIT.md).  Its folder stays under out/heldout/C so that earlier figures can be re-run.
-SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "dev", "F": "dev", "G": "heldout"}
+SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "dev", "F": "dev", "G": "dev", "H": "heldout"}
 #: where a batch's records live (out/<folder>/<batch>/): the split they were made for
 FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3", "F": "heldout4",
-          "G": "heldout5"}
+          "G": "heldout5", "H": "heldout6"}
 #: (batch, case key, effect, YADE environment of the effect, post-processing parameters, packing seed)
 CASES = [
     ("A", "ref1", "none", {}, {}, 101),
@@ -121,6 +121,18 @@ CASES = [
     ("G", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.2e-8}, 708),
     ("G", "null1", "none", {}, {}, 709),
     ("G", "null2", "none", {}, {}, 710),
+    # batch H (2026-12-21, held out for the next change; G was scored once and is dev data now):
+    # E's rule with numpy default_rng(20261224), drawn before any H run; seeds 801-810
+    ("H", "ref1", "none", {}, {}, 801),
+    ("H", "ref2", "none", {}, {}, 802),
+    ("H", "rf", "roller_friction", {"MU": "0.5"}, {}, 803),
+    ("H", "flaw", "flaw", {"FLAW_X_MM": "-79", "FLAW_DEPTH_MM": "21"}, {}, 804),
+    ("H", "sd", "surface_damage", {"SD_THICK_MM": "18", "SD_DAMAGE": "0.54"}, {}, 805),
+    ("H", "soft", "softening", {"RELDUCT": "69.1"}, {}, 806),
+    ("H", "scat", "strength_scatter", {"SCATTER_COV": "0.25", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "8107"}, {}, 807),
+    ("H", "comp", "compliance", {}, {"extra_compliance_m_per_N": 1.4e-8}, 808),
+    ("H", "null1", "none", {}, {}, 809),
+    ("H", "null2", "none", {}, {}, 810),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601

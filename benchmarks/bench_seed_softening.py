@@ -12,8 +12,8 @@ over the seeds whose beam broke by a flexural crack) against the lab's recompute
 With ``--tensile-target direct`` the calibration's stresses are first scaled (ε0 and sigma_t,
 young fixed: exact) so that the model's direct tension test at 10 mm meets the calibration's
 splitting target as an axial strength (fib MC2010 eq. 5.1-8, fctm = α_sp·fct,sp, α_sp = 1.0), as
-``python -m dem predict`` does by default (dem.calibration.predict.match_direct_tension); the
-softening is calibrated after that.
+``python -m dem predict --tensile-target direct`` does for a record
+(dem.calibration.predict.scale_to_direct_tension); the softening is calibrated after that.
 
 Run: python benchmarks/bench_seed_softening.py --material results/calibration/uniform.h5 [--seeds 3]
      [--baseline] [--tensile-target split|direct] [--threads 2] [--json]
@@ -54,15 +54,12 @@ base = cal["params"]
 d_mm = 10.0
 tensile = dict(target=a.tensile_target)
 if a.tensile_target == "direct":
-    from dem.calibration.predict import DIRECT_TENSION_SEEDS, direct_tension_Pa
+    from dem.calibration.predict import scale_to_direct_tension
     from dem.model import concrete
 
     target = concrete.fct_from_splitting_MPa(cal["targets"].ft_split / 1e6) * 1e6
-    runs = direct_tension_Pa(base, d_mm, DIRECT_TENSION_SEEDS, a.threads)
-    f = target / float(np.mean(runs))
-    base = replace(base, eps0=base.eps0 * f, sigma_t=base.sigma_t * f)
-    tensile.update(target_MPa=target / 1e6, measured_before_MPa=[r / 1e6 for r in runs], factor=f)
-    say(f"direct tension {np.mean(runs) / 1e6:.3f} MPa against {target / 1e6:.3f} MPa: stresses x {f:.4f}")
+    base, tensile = scale_to_direct_tension(base, d_mm, target, "calibration ft_split (fib MC2010 eq. 5.1-8, alpha_sp 1)",
+                                            threads=a.threads, log=say)
 gf = fracture.mc2010_GF_N_per_m(FC_MPA)
 pk = fracture.pack_beam(fracture.wof_beam(d_mm), d_mm, seed=1)
 soft = fracture.calibrate_softening(

@@ -10,9 +10,9 @@ With ``tensile="direct"`` (``--tensile-target direct``; the default is ``"split"
 strength a beam cracks at is then set too: the model's direct tension test at the record's sphere
 size is made to meet the record's axial tensile strength (:func:`match_direct_tension`; ft_MPa,
 else α_sp·ft_split, else MC2010's fctm), because the model's ratio of direct to splitting strength
-is its own (0.80–0.83 measured with the pipeline's calibration at 5 and 10 mm) and not concrete's
-(α_sp = 1.0 in MC2010).  The CPM's own fracture energy is not a material input: the softening (``rel_ductility``) is
-calibrated (:mod:`dem.calibration.fracture`) to the record's ``GF_N_per_m``, else fib MC2010's
+is its own (0.83 measured with the pipeline's calibration at 5 and at 10 mm) and not concrete's
+(α_sp = 1.0 in MC2010).  The CPM's own fracture energy is not a material input: the softening
+(``rel_ductility``) is calibrated (:mod:`dem.calibration.fracture`) to the record's ``GF_N_per_m``, else fib MC2010's
 73·fcm^0.18 (eq. 5.1-9), by the virtual work-of-fracture test, or, with ``calibrate_on``, to the
 work under those records' own curves.  The sphere size is the material's
 (:func:`dem.calibration.fracture.particle_diameter_mm` of ``max_aggregate_mm``), the same for
@@ -41,7 +41,8 @@ from dem.model import concrete
 from dem.model.cpm import CpmParams
 
 __all__ = ["PredictError", "material_targets", "material_params", "record_beam", "simulate_record",
-           "direct_tension_target", "direct_tension_Pa", "match_direct_tension", "TENSILE_TARGETS",
+           "direct_tension_target", "direct_tension_Pa", "match_direct_tension", "scale_to_direct_tension",
+           "TENSILE_TARGETS",
            "calibrate_for", "predict", "convergence", "convergence_verdict", "REFINE_RATIO", "CONVERGENCE_TOL"]
 
 
@@ -143,17 +144,26 @@ def match_direct_tension(rec: Record, params: CpmParams, d_mm: float, seeds=DIRE
     sigma_t times f = target / measured, young fixed (every stress of the CPM law scales with
     young·ε0 at a fixed s = sigma_t/(young·ε0) — :func:`dem.calibration.material.scale_params`),
     so the elastic modulus is unchanged and the fracture energy, ∝ f², is calibrated after this."""
-    t0 = time.perf_counter()
     target, src = direct_tension_target(rec)
+    return scale_to_direct_tension(params, d_mm, target, src, seeds, threads, dims,
+                                   log=None if log is None else (lambda m: log(f"{rec.id}: {m}")))
+
+
+def scale_to_direct_tension(params: CpmParams, d_mm: float, target_Pa: float, source: str,
+                            seeds=DIRECT_TENSION_SEEDS, threads=None, dims=None, log=None) -> tuple[CpmParams, dict]:
+    """``params`` with ε0 and sigma_t scaled (young fixed, exact) so that the direct tension test of
+    :func:`direct_tension_Pa` gives ``target_Pa``; returns (params, info) — what
+    :func:`match_direct_tension` does with a record's target."""
+    t0 = time.perf_counter()
     runs = direct_tension_Pa(params, d_mm, seeds, threads, dims)
     meas = float(np.mean(runs))
-    f = target / meas
+    f = target_Pa / meas
     out = replace(params, eps0=params.eps0 * f, sigma_t=params.sigma_t * f)
-    info = dict(target="direct", target_MPa=target / 1e6, source=src, seeds=list(seeds),
+    info = dict(target="direct", target_MPa=target_Pa / 1e6, source=source, seeds=list(seeds),
                 measured_before_MPa=[r / 1e6 for r in runs], factor=f, wall_s=time.perf_counter() - t0)
     if log:
-        log(f"{rec.id}: direct tension {meas / 1e6:.3f} MPa (seeds {list(seeds)}) against {target / 1e6:.3f} MPa "
-            f"({src}): stresses x {f:.4f}")
+        log(f"direct tension {meas / 1e6:.3f} MPa (seeds {list(seeds)}) against {target_Pa / 1e6:.3f} MPa "
+            f"({source}): stresses x {f:.4f}")
     return out, info
 
 

@@ -9,11 +9,27 @@ from dem.model.cpm import CpmError, CpmParams, bond_law, damage, residual_streng
 P = CpmParams()  # the project's material: E 30 GPa, kT/kN 0.2, tanφ 0.8, c0 3.5 MPa, ε0 1e-4, 30
 
 
+def mc2010_bilinear(w, GF, fctm):
+    """fib MC2010 eqs. 5.1-31/5.1-32 (MC2020 14.6-31/14.6-32): σct(w) of cracked concrete."""
+    w1 = GF / fctm
+    if w <= w1:
+        return fctm * (1 - 0.8 * w / w1)
+    if w <= 5 * GF / fctm:
+        return fctm * (0.25 - 0.05 * w / w1)
+    return 0.0
+
+
 def omega_analytic(kappa, p=P):
-    """Seed paper eq. 3: ω = 1 - (ε0/κ) exp(-(κ - ε0)/εf) for κ > ε0."""
+    """Seed paper eq. 3: ω = 1 - (ε0/κ) exp(-(κ - ε0)/εf) for κ > ε0; for ``softening="mc2010"``
+    the ω that puts the bond on MC2010's curve, σ = (1 - ω) E κ = σct(κ - ε0) with ft = E ε0 and
+    "GF" = ft εf (so w1 = εf)."""
     if kappa <= p.eps0:
         return 0.0
-    return 1.0 - p.eps0 / kappa * math.exp(-(kappa - p.eps0) / (p.rel_ductility * p.eps0))
+    ef = p.rel_ductility * p.eps0
+    if p.softening == "mc2010":
+        ft = p.young * p.eps0
+        return 1.0 - mc2010_bilinear(kappa - p.eps0, ft * ef, ft) / (p.young * kappa)
+    return 1.0 - p.eps0 / kappa * math.exp(-(kappa - p.eps0) / ef)
 
 
 def reference_law(p, eps_n, eps_t, st, cohesive):
@@ -136,10 +152,10 @@ def test_shear_limit_shrinks_with_damage_in_tension():
     assert np.linalg.norm(s[0]) == pytest.approx(-sn[0] * P.tan_phi, rel=1e-12)
 
 
-@pytest.mark.parametrize("soft", [False, True])
-def test_kernel_matches_slow_reference_on_random_states(soft):
+@pytest.mark.parametrize("soft,law", [(False, "exponential"), (True, "exponential"), (False, "mc2010")])
+def test_kernel_matches_slow_reference_on_random_states(soft, law):
     rng = np.random.default_rng(7 + soft)
-    p = CpmParams(eps_soft=-2e-3 if soft else 1.0)
+    p = CpmParams(eps_soft=-2e-3 if soft else 1.0, softening=law)
     n = 2000
     eps_n = rng.uniform(-4e-3, 3e-3, n)
     eps_t = rng.normal(0, 3e-4, (n, 3))
@@ -168,3 +184,47 @@ def test_bad_parameters_are_refused():
         CpmParams(interaction_radius=0.5)
     with pytest.raises(CpmError, match="eps_t"):
         bond_law(P, np.zeros(2), np.zeros((3, 3)))
+    with pytest.raises(CpmError, match="softening must be one of"):
+        CpmParams(softening="bilinear")
+
+
+PB = CpmParams(softening="mc2010", rel_ductility=12.0)
+
+
+def test_mc2010_softening_follows_the_bilinear_curve_and_unloads_on_the_secant():
+    """Monotonic tension past the curve's end (u = 5), then unloading and reloading: every stress
+    on MC2010's curve (written from the code's w form above), the kink at u = 1 at 0.2 ft, zero
+    stress beyond u = 5, and unloading on the damaged secant."""
+    e0, ef = PB.eps0, PB.eps_f
+    ft = PB.young * e0
+    up = np.linspace(0, e0 + 6 * ef, 700)
+    res = run_path(up, p=PB)
+    for e, (sn, _, k, w) in zip(up, res):
+        want = PB.young * e if e <= e0 else mc2010_bilinear(e - e0, ft * ef, ft)
+        assert sn == pytest.approx(want, rel=1e-10, abs=1e-6 * ft)
+    assert run_path([e0 + ef], p=PB)[0][0] == pytest.approx(0.2 * ft, rel=1e-12)
+    assert run_path([e0 + 4 * ef], p=PB)[0][0] == pytest.approx(0.05 * ft, rel=1e-10)
+    assert run_path([e0 + 5.01 * ef], p=PB)[0][0] == 0.0
+    # unload from u = 2 along the secant, reload to the curve
+    k2 = e0 + 2 * ef
+    path = np.concatenate([np.linspace(0, k2, 100), np.linspace(k2, 0.2 * k2, 30), np.linspace(0.2 * k2, e0 + 3 * ef, 60)])
+    out = run_path(path, p=PB)
+    sec = mc2010_bilinear(2 * ef, ft * ef, ft) / k2
+    for e, (sn, *_r) in zip(path[100:130], out[100:130]):
+        assert sn == pytest.approx(sec * e, rel=1e-10)
+    assert out[-1][0] == pytest.approx(mc2010_bilinear(3 * ef, ft * ef, ft), rel=1e-10)
+    # the vectorised damage() agrees with the kernel
+    kap = np.array([r[2] for r in res])
+    np.testing.assert_allclose(damage(PB, kap), [r[3] for r in res], rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("law", ["exponential", "mc2010"])
+def test_both_softening_laws_dissipate_the_same_energy(law):
+    """∫σ dε to full separation is ½ E ε0² + E ε0 εf for both laws (the MC2010 curve's area is
+    ft·w1 = GF, as the exponential's is ft·εf), so relDuctility means the same energy."""
+    p = CpmParams(softening=law, rel_ductility=12.0)
+    e0, ef = p.eps0, p.eps_f
+    path = np.concatenate([np.linspace(0, e0, 200, endpoint=False), np.linspace(e0, e0 + 40 * ef, 40001)])
+    sig = np.array([r[0] for r in run_path(path, p=p)])
+    work = float(np.sum(0.5 * (sig[1:] + sig[:-1]) * np.diff(path)))
+    assert work == pytest.approx(0.5 * p.young * e0 ** 2 + p.young * e0 * ef, rel=2e-4)

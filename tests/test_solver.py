@@ -13,9 +13,17 @@ R = 0.005
 
 
 def omega_analytic(kappa, p=P):
+    """ω(κ): seed paper eq. 3 (YADE's exponential), or for ``softening="mc2010"`` the ω that puts
+    σ = (1 − ω) E κ on fib MC2010's bilinear σ(w) = ft (1 − 0.8 w/w1), ft (0.25 − 0.05 w/w1), 0,
+    with ft = E ε0, w = κ − ε0 and w1 = εf."""
     if kappa <= p.eps0:
         return 0.0
-    return 1.0 - p.eps0 / kappa * math.exp(-(kappa - p.eps0) / (p.rel_ductility * p.eps0))
+    ef = p.rel_ductility * p.eps0
+    if p.softening == "mc2010":
+        w, ft = kappa - p.eps0, p.young * p.eps0
+        sig = ft * (1 - 0.8 * w / ef) if w <= ef else (ft * (0.25 - 0.05 * w / ef) if w <= 5 * ef else 0.0)
+        return 1.0 - sig / (p.young * kappa)
+    return 1.0 - p.eps0 / kappa * math.exp(-(kappa - p.eps0) / ef)
 
 
 def lattice(nx, ny, nz, spacing=2.05 * R, jitter=0.1 * R, seed=1):
@@ -59,8 +67,11 @@ def test_bonds_form_below_interaction_radius_only():
     assert bs["area"][0] == pytest.approx(math.pi * R * R)
 
 
-def test_two_sphere_tension_unload_reload_to_failure():
-    """A bond pulled apart, pushed back into compression and pulled to failure (eq. 2-3)."""
+@pytest.mark.parametrize("law", ["exponential", "mc2010"])
+def test_two_sphere_tension_unload_reload_to_failure(law):
+    """A bond pulled apart, pushed back into compression and pulled to failure (eq. 2-3; with the
+    MC2010 law, on its bilinear curve)."""
+    P = CpmParams(softening=law)
     L0 = 2.02 * R
     sim = Simulation([[0, 0, 0], [L0, 0, 0]], R, P, damping=0.2)
     v = 0.02
@@ -85,14 +96,14 @@ def test_two_sphere_tension_unload_reload_to_failure():
     for d, sn, w, f0 in rows:
         e = (d - L0) / L0
         kappa = max(kappa, e)
-        we = omega_analytic(kappa)
+        we = omega_analytic(kappa, P)
         se = (1 - (we if e > 0 else 0.0)) * P.young * e
         assert sn == pytest.approx(se, rel=1e-9, abs=1e-3)
         assert w == pytest.approx(we, rel=1e-10, abs=1e-14)
         assert f0 == pytest.approx(sn * A, rel=1e-12, abs=1e-9)
         if e < kappa - 1e-6 and e > 0:
             saw_unload = True
-            assert sn / e == pytest.approx((1 - omega_analytic(kappa)) * P.young, rel=1e-7)
+            assert sn / e == pytest.approx((1 - omega_analytic(kappa, P)) * P.young, rel=1e-7)
         if e < 0:
             saw_compression = True
         smax = max(smax, sn)
@@ -284,8 +295,8 @@ def _random_bond_state(sim, rng):
     b.set("f_c0", rng.uniform(0.5, 1.5, nb))
 
 
-@pytest.mark.parametrize("eps_soft", [None, -2e-5])
-def test_block_bond_kernel_equals_the_scalar_contact_pass_bit_for_bit(eps_soft):
+@pytest.mark.parametrize("eps_soft,law", [(None, 0), (-2e-5, 0), (None, 1)])
+def test_block_bond_kernel_equals_the_scalar_contact_pass_bit_for_bit(eps_soft, law):
     """The SIMD block kernel of the bonds and the scalar contact pass give the same bits in every
     array they write, on a random state with damaged, slipping and compressed bonds (and, with
     eps_soft < 0, softening ones), over several calls, with a last block that is not full."""
@@ -308,6 +319,7 @@ def test_block_bond_kernel_equals_the_scalar_contact_pass_bit_for_bit(eps_soft):
     mat = sim._material()
     if eps_soft is not None:
         mat = mat._replace(eps_soft=eps_soft)
+    mat = mat._replace(soft_law=law)  # 1: MC2010's bilinear softening in both kernels
     for _ in range(3):
         _contact_pass(ref.record(), 0, nb, sim._particles(), sim.dt, mat)
         _bond_pass(b.record(), sim._particles(), sim.dt, mat)

@@ -273,6 +273,34 @@ def test_convergence_runs_finer_spheres_and_keeps_the_stated_size_as_the_result(
     assert all(lv["failure_mode"] == [m] for lv, m in zip(cv["levels"], ["flexural", "flexural"]))
 
 
+def test_predict_softening_law_reaches_the_beam(tmp_path):
+    """``softening_law="mc2010"`` runs the beam with MC2010's bilinear bond softening: the same
+    beam and packing, the same pre-peak curve, another post-peak one (a law that did not reach the
+    kernel would give the same bits); a bad name is refused before anything runs."""
+    from dem.calibration.material import Targets
+    from dem.calibration.predict import PredictError, predict
+
+    x = np.linspace(0, 0.06, 13)
+    folder = _write(tmp_path / "small", setup={"span_mm": 75.0, "notch_depth_mm": 10.0},
+                    material={"max_aggregate_mm": 12.0}, rows=[f"{a:.4f},{1000 * a / 0.06:.2f}" for a in x])
+    d = yaml.safe_load((folder / "record.yaml").read_text())
+    d["specimen"] = {"length_mm": 90.0, "width_mm": 20.0, "depth_mm": 30.0}
+    (folder / "record.yaml").write_text(yaml.safe_dump(d))
+    r = rec.load_record(folder)
+    cal = {"params": CpmParams(), "targets": Targets(E=34.4e9, nu=0.2, fc=55.6e6, ft_split=4.0e6),
+           "achieved": None, "slopes": None}
+    out = {law: predict(r, cal, seeds=(1,), threads=1, calibrate=False, softening_law=law)
+           for law in ("exponential", "mc2010")}
+    assert out["mc2010"]["cpm_params"]["softening"] == "mc2010" and out["mc2010"]["material"]["softening_law"] == "mc2010"
+    assert out["exponential"]["cpm_params"]["softening"] == "exponential"
+    ce, cb = (np.array(out[k]["curve"]) for k in ("exponential", "mc2010"))
+    n = min(len(ce), len(cb))
+    assert np.array_equal(ce[:3], cb[:3])  # elastic start: no bond past ε0 yet, the same bits
+    assert not np.allclose(ce[:n, 1], cb[:n, 1], rtol=1e-3)
+    with pytest.raises(PredictError, match="softening_law"):
+        predict(r, cal, seeds=(1,), threads=1, calibrate=False, softening_law="bilinear")
+
+
 def test_direct_tension_target_follows_the_record_and_mc2010(tmp_path):
     from dem.calibration.predict import direct_tension_target
     from dem.model import concrete

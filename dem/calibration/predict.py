@@ -11,7 +11,10 @@ strength a beam cracks at is then set too: the model's direct tension test at th
 size is made to meet the record's axial tensile strength (:func:`match_direct_tension`; ft_MPa,
 else α_sp·ft_split, else MC2010's fctm), because the model's ratio of direct to splitting strength
 is its own (0.83 measured with the pipeline's calibration at 5 and at 10 mm) and not concrete's
-(α_sp = 1.0 in MC2010).  The CPM's own fracture energy is not a material input: the softening
+(α_sp = 1.0 in MC2010).  With ``softening_law="mc2010"`` (``--softening-law mc2010``) the bonds
+soften along fib MC2010's bilinear curve instead of YADE's exponential (:mod:`dem.model.cpm`),
+from the start of the chain: the direct tension test and the fracture-energy calibration run
+with it.  The CPM's own fracture energy is not a material input: the softening
 (``rel_ductility``) is calibrated (:mod:`dem.calibration.fracture`) to the record's ``GF_N_per_m``, else fib MC2010's
 73·fcm^0.18 (eq. 5.1-9), by the virtual work-of-fracture test, or, with ``calibrate_on``, to the
 work under those records' own curves.  The sphere size is the material's
@@ -38,6 +41,7 @@ from dem.calibration.material import CalibrationError, Targets, scale_params
 from dem.experiments import analysis
 from dem.lab.records import Record
 from dem.model import concrete
+from dem.model.cpm import SOFTENING_LAWS
 from dem.model.cpm import CpmParams
 
 __all__ = ["PredictError", "material_targets", "material_params", "record_beam", "simulate_record",
@@ -269,16 +273,23 @@ def calibrate_for(rec: Record, params: CpmParams, d_mm: float, calibrate_on=(), 
 
 
 def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_override_mm=None,
-            calibrate: bool = True, tensile: str = "split", log=None) -> dict:
+            calibrate: bool = True, tensile: str = "split", softening_law: str = "exponential", log=None) -> dict:
     """Predict ``rec`` (see the module doc).  ``tensile``: "split" (default) — the calibration's
     splitting strength as scaled; "direct" — the model's direct tension at the record's sphere size
     is then made to meet the record's axial tensile strength (:func:`match_direct_tension`).
+    ``softening_law``: the bonds' tensile softening (:attr:`dem.model.cpm.CpmParams.softening`),
+    "exponential" (YADE's CPM, default) or "mc2010" (fib MC2010's bilinear law), set before the
+    direct tension and fracture-energy calibrations, which then run with it.
     Returns the JSON-ready result dict."""
     if tensile not in TENSILE_TARGETS:
         raise PredictError(f"tensile: expected one of {', '.join(TENSILE_TARGETS)}, got {tensile!r}")
+    if softening_law not in SOFTENING_LAWS:
+        raise PredictError(f"softening_law: expected one of {', '.join(sorted(SOFTENING_LAWS))}, got {softening_law!r}")
     t0 = time.perf_counter()
     d_mm = particle_mm(rec, particle_override_mm)
     params, mat_info = material_params(rec, cal)
+    params = replace(params, softening=softening_law)
+    mat_info["softening_law"] = softening_law
     if tensile == "direct":
         params, mat_info["tensile"] = match_direct_tension(rec, params, d_mm, threads=threads, log=log)
     else:
@@ -374,7 +385,7 @@ def convergence_verdict(levels: list[dict], tol: float = CONVERGENCE_TOL) -> dic
 
 def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_mm_0=None,
                 levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, tensile: str = "split",
-                log=None) -> dict:
+                softening_law: str = "exponential", log=None) -> dict:
     """:func:`predict` at the material's sphere size and at ``levels − 1`` finer ones (each
     :data:`REFINE_RATIO` smaller, the softening calibrated again to the same target at each), and
     the verdict of :func:`convergence_verdict`.  The sphere size stays the material's: the result
@@ -389,7 +400,7 @@ def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), thread
         if log:
             log(f"{rec.id}: convergence level {k + 1}/{levels}, spheres of {d:.3g} mm")
         runs.append(predict(rec, cal, calibrate_on, seeds, threads, particle_override_mm=d, calibrate=calibrate,
-                            tensile=tensile, log=log))
+                            tensile=tensile, softening_law=softening_law, log=log))
     keep = ("particle_diameter_mm", "peak_load_N", "peak_load_sd_N", "peak_loads_N", "load_at_0p1mm_N", "work_J",
             "rel_ductility", "peak_error_percent", "load_at_0p1mm_error_percent", "work_error_percent", "rmse_N",
             "wall_s")

@@ -32,6 +32,9 @@ def register(sub) -> None:
     p.add_argument("--tensile-target", choices=["split", "direct"], default="split",
                    help="split (default): the calibration's splitting strength as scaled; direct: also meet the "
                         "record's axial tensile strength with the model's direct tension test at its sphere size")
+    p.add_argument("--softening-law", choices=["exponential", "mc2010"], default="exponential",
+                   help="the bonds' tensile softening: exponential (default; YADE's CPM) or mc2010 (fib MC2010's "
+                        "bilinear stress-crack opening law, the same fracture energy for the same rel_ductility)")
     p.add_argument("--threads", type=int, default=None, help="numba threads")
     p.add_argument("--out", default=None, metavar="JSON", help="also write the result here (atomic)")
     p.add_argument("--json", action="store_true", help="machine-readable result")
@@ -58,6 +61,7 @@ def _run(args) -> int:
                              f"{DEFAULT_CALIBRATION}, or python -m dem calibrate)") from None
         kw = dict(calibrate_on=on, seeds=tuple(range(1, args.seeds + 1)), threads=args.threads,
                   calibrate=not args.no_softening, tensile=args.tensile_target,
+                  softening_law=args.softening_law,
                   log=lambda m: print(m, file=sys.stderr))
         if args.convergence:
             out = convergence(rec, cal, particle_mm_0=args.particle_mm, levels=args.convergence, **kw)
@@ -81,6 +85,8 @@ def _run(args) -> int:
     print(f"work of fracture     {out['work_of_fracture_N_per_m']:10.1f} N/m (to {out['curve'][-1][0]:.3f} mm)")
     if "rmse_N" in out:
         print(f"rmse vs record       {out['rmse_N']:10.1f} N")
+    print(f"softening law        {(out.get('material') or {}).get('softening_law', 'exponential')}, "
+          f"rel_ductility {out['rel_ductility']:.2f}")
     ten = (out.get("material") or {}).get("tensile") or {}
     if ten.get("target") == "direct":
         print(f"tensile strength     {ten['target_MPa']:10.3f} MPa direct ({ten['source']}); the model's direct "

@@ -10,7 +10,7 @@ numba inlines it before LLVM sees the loop, so a loop over bonds that calls it c
 vectorised):
 
 * :func:`_strain_history` — x = εN − εNpl and the history κ ← max(κ, ⟨x⟩₊);
-* :func:`_omega` — damage ω(κ) (``CpmPhys::funcG``, exponential);
+* :func:`_omega` — damage ω(κ) (``CpmPhys::funcG``, exponential; or fib MC2010's bilinear);
 * :func:`_normal_stress`, :func:`_soft_stress` / :func:`_soft_on` (compressive softening),
   :func:`_shear_trial`, :func:`_yield_stress`, :func:`_shear_return` — the stresses;
 * :func:`_needs_return` — whether a contact leaves the elastic trial (softening or slip), for the
@@ -33,11 +33,32 @@ import numba
 _INLINE = dict(cache=True, error_model="numpy", inline="always")
 
 
+#: softening laws of :func:`_omega` (``CpmParams.softening``): YADE's exponential, the default
+SOFT_EXPONENTIAL = 0
+#: fib MC2010's bilinear stress–crack-opening curve (:mod:`dem.model.cpm`)
+SOFT_MC2010 = 1
+
+
 @numba.njit(cache=True, error_model="numpy")
-def _omega(kappa, eps0, epsf):
-    """Damage ω(κ), ``CpmPhys::funcG`` with damLaw 1 (exponential)."""
+def _omega(kappa, eps0, epsf, law):
+    """Damage ω(κ) for a strain history κ > 0.
+
+    ``law`` :data:`SOFT_EXPONENTIAL`: ``CpmPhys::funcG`` with damLaw 1, the envelope
+    σ = E ε0 exp(−(κ − ε0)/εf).  :data:`SOFT_MC2010`: the envelope σ = E ε0 s(u), u = (κ − ε0)/εf,
+    s = 1 − 0.8 u (u ≤ 1), 0.25 − 0.05 u (1 < u ≤ 5), 0 beyond (fib MC2010's bilinear law with
+    w/w1 → u; see :mod:`dem.model.cpm`).  Both dissipate ½ E ε0² + E ε0 εf per unit volume.
+    """
     if kappa < eps0:
         return 0.0
+    if law == SOFT_MC2010:
+        u = (kappa - eps0) / epsf
+        if u <= 1.0:
+            s = 1.0 - 0.8 * u
+        elif u <= 5.0:
+            s = 0.25 - 0.05 * u
+        else:
+            return 1.0
+        return 1.0 - (eps0 / kappa) * s
     return 1.0 - (eps0 / kappa) * math.exp(-(kappa - eps0) / epsf)
 
 
@@ -124,11 +145,11 @@ def _cpm_stresses(x, omega, et0, et1, et2, pl0, pl1, pl2, eps_npl, E, G, tan_phi
 
 @numba.njit(cache=True, error_model="numpy")
 def _cpm_law(eps_n, et0, et1, et2, pl0, pl1, pl2, eps_npl, kappa, omega, cohesive,
-             E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft):
+             E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft, soft_law):
     """One evaluation of the CPM law (``Law2_ScGeom_CpmPhys_Cpm::go``, public model).
 
     Inputs: normal strain, total shear strain (3), plastic shear strain (3), plastic normal
-    strain, κ, ω, cohesive flag, material scalars.  Returns
+    strain, κ, ω, cohesive flag, material scalars, the softening law of :func:`_omega`.  Returns
     ``(sigma_n, st0, st1, st2, pl0, pl1, pl2, eps_npl, kappa, omega, dpl)`` where ``dpl`` is the
     norm of this call's plastic shear-strain increment (for the dissipation bookkeeping).
     ω is recomputed only when κ grows (it is a function of κ alone, so this is exact);
@@ -137,7 +158,7 @@ def _cpm_law(eps_n, et0, et1, et2, pl0, pl1, pl2, eps_npl, kappa, omega, cohesiv
     x, kappa, grew = _strain_history(eps_n, eps_npl, kappa)
     if cohesive:
         if grew:
-            omega = _omega(kappa, eps0, epsf)
+            omega = _omega(kappa, eps0, epsf, soft_law)
     else:
         omega = 1.0
     sig_n, s0, s1, s2, pl0, pl1, pl2, eps_npl, dpl = _cpm_stresses(
@@ -147,13 +168,13 @@ def _cpm_law(eps_n, et0, et1, et2, pl0, pl1, pl2, eps_npl, kappa, omega, cohesiv
 
 @numba.njit(cache=True, error_model="numpy")
 def _bond_law_many(eps_n, eps_t, eps_tpl, eps_npl, kappa, omega, cohesive,
-                   E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft,
+                   E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft, soft_law,
                    sig_n, sig_t):
     """Apply :func:`_cpm_law` to arrays in place (state arrays updated, stresses written)."""
     for k in range(eps_n.shape[0]):
         r = _cpm_law(eps_n[k], eps_t[k, 0], eps_t[k, 1], eps_t[k, 2],
                      eps_tpl[k, 0], eps_tpl[k, 1], eps_tpl[k, 2], eps_npl[k], kappa[k], omega[k],
-                     cohesive[k], E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft)
+                     cohesive[k], E, G, tan_phi, c0, eps0, epsf, eps_soft, rel_kn_soft, soft_law)
         sig_n[k] = r[0]
         sig_t[k, 0] = r[1]
         sig_t[k, 1] = r[2]

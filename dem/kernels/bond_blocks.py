@@ -91,6 +91,7 @@ def _bond_pass(B, P, dt, M):
     epsf = M.epsf
     eps_soft = M.eps_soft
     rel_kn_soft = M.rel_kn_soft
+    soft_law = M.soft_law
     n = ci.shape[0]
     nblk = (n + BLOCK - 1) // BLOCK
     for b in prange(nblk):
@@ -149,7 +150,7 @@ def _bond_pass(B, P, dt, M):
         for t in range(m):
             if X[_GR * BLOCK + t] != 0.0:
                 fe = W[_FE * BLOCK + t]
-                W[_OM * BLOCK + t] = _omega(W[_KAP * BLOCK + t], eps0 * fe, epsf * fe)
+                W[_OM * BLOCK + t] = _omega(W[_KAP * BLOCK + t], eps0 * fe, epsf * fe, soft_law)
         # 4. elastic trial; bonds that stay elastic are done
         for t in range(m):
             x = X[_XX * BLOCK + t]

@@ -73,6 +73,7 @@ def _contact_pass(C, lo, hi, P, dt, M):
     epsf = M.epsf
     eps_soft = M.eps_soft
     rel_kn_soft = M.rel_kn_soft
+    soft_law = M.soft_law
     for c in prange(lo, hi):
         i = ci[c]
         j = cj[c]
@@ -127,7 +128,7 @@ def _contact_pass(C, lo, hi, P, dt, M):
             epsf_c = epsf
         r = _cpm_law(en, e0, e1, e2, eps_tpl[c, 0], eps_tpl[c, 1], eps_tpl[c, 2], eps_npl[c],
                      kappa[c], omega[c], cohesive[c],
-                     E, G, tan_phi, c0_c, eps0_c, epsf_c, eps_soft, rel_kn_soft)
+                     E, G, tan_phi, c0_c, eps0_c, epsf_c, eps_soft, rel_kn_soft, soft_law)
         sn = r[0]
         a = area[c]
         # bookkeeping: work of the normal force (trapezoid) and plastic shear dissipation

@@ -24,6 +24,16 @@ Choices, each following a YADE source (file / function):
   ``κ = max(κ, ‖⟨εN - εNPl⟩₊, ξ εT‖)`` with ``equivStrainShearContrib ξ = 0`` (default), so
   ``κ = max(κ, ⟨εN - εNPl⟩₊)``; ``ω = 0`` for κ < ε0 else ``1 - (ε0/κ) exp(-(κ - ε0)/εf)``.
   Non-cohesive contacts have ``ω = 1``.  The crack onset strain ε0 is ``epsCrackOnset``.
+* Softening law (``CpmParams.softening``, not in YADE): ``"exponential"`` (the default) is
+  ``funcG`` above, the envelope σ = E ε0 exp(−u), u = (κ − ε0)/εf.  ``"mc2010"`` puts fib Model
+  Code 2010's bilinear stress–crack-opening law (§5.1.8.2, eqs. 5.1-31 and 5.1-32; the same law
+  is fib MC2020 eqs. 14.6-31 and 14.6-32), σ/fctm = 1 − 0.8 w/w1 for w ≤ w1, 0.25 − 0.05 w/w1 for
+  w1 < w ≤ wc = 5 w1, 0 beyond, into the bond with w/w1 → u: ω = 1 − (ε0/κ) s(u).  The two have
+  the same εf and the same dissipation, ½ E ε0² + E ε0 εf per unit volume (MC2010's w1 = GF/fctm
+  is the exponential's εf in the same sense), so relDuctility keeps its meaning and the
+  fracture-energy calibration starts from the same place; the bilinear law drops faster at
+  first (0.2 of the strength at u = 1 against 0.37) and keeps a tail to u = 5 (0.05 at u = 4
+  against 0.018).  The YADE cross-check is of the exponential law.
 * Normal stress: ``σN = (1 - ω H(εN - εNPl)) E (εN - εNPl)`` (damage acts in tension only).
 * Compressive softening (``Law2_ScGeom_CpmPhys_Cpm::epsSoft, relKnSoft``): active only if
   ``epsSoft < 0``; the YADE default is ``epsSoft = 1`` (off) and ``relKnSoft = 0.3`` (checked with
@@ -52,9 +62,12 @@ import numpy as np
 
 from dem.model.mapping import dataclass_from_mapping
 
-from dem.kernels.bond import _bond_law_many
+from dem.kernels.bond import SOFT_EXPONENTIAL, SOFT_MC2010, _bond_law_many
 
-__all__ = ["CpmParams", "CpmError", "bond_law", "damage", "residual_strength"]
+__all__ = ["CpmParams", "CpmError", "SOFTENING_LAWS", "bond_law", "damage", "residual_strength"]
+
+#: ``CpmParams.softening`` → the kernel's code (:func:`dem.kernels.bond._omega`)
+SOFTENING_LAWS = {"exponential": SOFT_EXPONENTIAL, "mc2010": SOFT_MC2010}
 
 
 class CpmError(ValueError):
@@ -75,6 +88,8 @@ class CpmParams:
     interaction_radius : bonds form below ``interaction_radius * (r1 + r2)`` [-]
     eps_soft : compressive softening onset strain (< 0 to enable; YADE default 1 = off)
     rel_kn_soft : relative stiffness of the compressive softening branch (YADE default 0.3)
+    softening : the tensile softening law, ``"exponential"`` (YADE's ``damLaw`` 1, the default) or
+        ``"mc2010"`` (fib MC2010's bilinear law; see the module docstring)
     """
 
     young: float = 30e9
@@ -87,8 +102,11 @@ class CpmParams:
     interaction_radius: float = 1.5
     eps_soft: float = 1.0
     rel_kn_soft: float = 0.3
+    softening: str = "exponential"
 
     def __post_init__(self):
+        if self.softening not in SOFTENING_LAWS:
+            raise CpmError(f"CpmParams.softening must be one of {sorted(SOFTENING_LAWS)}, got {self.softening!r}")
         pos = ("young", "sigma_t", "eps0", "rel_ductility", "density")
         for name in pos:
             v = getattr(self, name)
@@ -107,6 +125,11 @@ class CpmParams:
     def shear_modulus(self) -> float:
         """G = young · ktkn [Pa] (``CpmPhys::G``)."""
         return self.young * self.ktkn
+
+    @property
+    def softening_code(self) -> int:
+        """The kernel's code of :attr:`softening`."""
+        return SOFTENING_LAWS[self.softening]
 
     @property
     def eps_f(self) -> float:
@@ -164,16 +187,22 @@ def bond_law(params: CpmParams, eps_n, eps_t, state: dict | None = None, cohesiv
     p = params
     _bond_law_many(eps_n, eps_t, state["eps_tpl"], state["eps_npl"], state["kappa"], state["omega"], coh,
                    p.young, p.shear_modulus, p.tan_phi, p.sigma_t, p.eps0, p.eps_f, p.eps_soft, p.rel_kn_soft,
-                   sig_n, sig_t)
+                   p.softening_code, sig_n, sig_t)
     return sig_n, sig_t, state
 
 
 def damage(params: CpmParams, kappa) -> np.ndarray:
-    """ω(κ) of the exponential damage law (``CpmPhys::funcG``, damLaw 1), vectorised."""
+    """ω(κ) of the params' softening law, vectorised: ``CpmPhys::funcG`` (damLaw 1) for
+    ``"exponential"``, 1 − (ε0/κ) s((κ − ε0)/εf) with MC2010's bilinear s for ``"mc2010"``."""
     k = np.asarray(kappa, dtype=np.float64)
     e0, ef = params.eps0, params.eps_f
+    u = (k - e0) / ef
+    if params.softening == "mc2010":
+        s = np.where(u <= 1.0, 1.0 - 0.8 * u, np.where(u <= 5.0, 0.25 - 0.05 * u, 0.0))
+    else:
+        s = np.exp(-u)
     with np.errstate(divide="ignore", invalid="ignore"):
-        w = 1.0 - (e0 / k) * np.exp(-(k - e0) / ef)
+        w = 1.0 - (e0 / k) * s
     return np.where(k < e0, 0.0, w)
 
 

@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 from scipy.optimize import minimize
 
-from dem.lab.records import Record, load_record
+from dem.lab.records import Record, RecordError, load_record
 
 from . import effects
 from .fit import (DEFAULT_DISCREPANCY, TWO_LN_B_MIN, CandidateFit, Discrepancy, Evaluator, MeanDiscrepancy, decide,
@@ -471,6 +471,26 @@ def diagnose(record_dir, simulator: Simulator, references: Sequence = (), budget
     return d2
 
 
+def check_diagnosable(rec: Record) -> None:
+    """Refuse, by file and field, a record the diagnosis cannot compare: the alignment and every
+    effect read the load against the crosshead in time (``time_s``, ``crosshead_mm``), and the
+    baselines have no notch (a notched record's notch would be found as a flaw).  Such records
+    (a notched fracture test with a deflection channel only) are predicted: ``python -m dem
+    predict``."""
+    where = rec.path if rec.path is not None else Path("record")
+    c = rec.curve
+    if c is None:
+        raise RecordError(where / "curve.csv", "the diagnosis needs a curve (curve.csv)")
+    missing = [k for k in ("time_s", "crosshead_mm") if getattr(c, k) is None]
+    if missing:
+        raise RecordError(where / "curve.csv", f"the diagnosis needs the column(s) {', '.join(missing)} (it compares "
+                          "load against crosshead in time); a record with a deflection channel only is predicted, not "
+                          "diagnosed: python -m dem predict", field=missing[0])
+    if rec.setup.notch_depth_mm:
+        raise RecordError(where / "record.yaml", "notched beams are not diagnosed (the baselines have no notch); "
+                          "predict it: python -m dem predict", field="setup.notch_depth_mm")
+
+
 def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), budget: int = 40,
                    candidates: Sequence[str] | None = None, compliance_m_per_N: float | None = None,
                    cache_dir=None) -> Diagnosis:
@@ -488,6 +508,8 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
     """
     rec = record_dir if isinstance(record_dir, Record) else load_record(record_dir)
     refs = [r if isinstance(r, Record) else load_record(r) for r in references]
+    for r in [rec] + refs:
+        check_diagnosable(r)
     cal = calibrate_references(refs, simulator, cache_dir=cache_dir) if refs else None
     inp, C0, notes = baseline_input(rec, cal, compliance_m_per_N)
     al = align(rec)

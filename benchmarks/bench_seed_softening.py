@@ -14,9 +14,11 @@ young fixed: exact) so that the model's direct tension test at 10 mm meets the c
 splitting target as an axial strength (fib MC2010 eq. 5.1-8, fctm = α_sp·fct,sp, α_sp = 1.0), as
 ``python -m dem predict --tensile-target direct`` does for a record
 (dem.calibration.predict.scale_to_direct_tension); the softening is calibrated after that.
+With ``--softening-law mc2010`` the bonds soften on fib MC2010's bilinear curve from the start
+(as ``dem predict --softening-law mc2010``).
 
 Run: python benchmarks/bench_seed_softening.py --material results/calibration/uniform.h5 [--seeds 3]
-     [--baseline] [--tensile-target split|direct] [--threads 2] [--json]
+     [--baseline] [--tensile-target split|direct] [--softening-law exponential|mc2010] [--threads 2] [--json]
 """
 import argparse
 import csv
@@ -45,12 +47,13 @@ ap.add_argument("--threads", type=int, default=None)
 ap.add_argument("--baseline", action="store_true", help="also run the beams with the calibration's relDuctility")
 ap.add_argument("--tensile-target", choices=["split", "direct"], default="split",
                 help="direct: scale the stresses so that the model's direct tension meets alpha_sp x ft_split first")
+ap.add_argument("--softening-law", choices=["exponential", "mc2010"], default="exponential")
 ap.add_argument("--json", action="store_true")
 a = ap.parse_args()
 t0 = time.perf_counter()
 say = (lambda m: print(m, file=sys.stderr, flush=True))
 cal = read_calibration(a.material)
-base = cal["params"]
+base = replace(cal["params"], softening=a.softening_law)
 d_mm = 10.0
 tensile = dict(target=a.tensile_target)
 if a.tensile_target == "direct":
@@ -70,7 +73,7 @@ with open("data/seed/flexure_tests.csv") as fh:
 variants = {"calibrated": soft.params}
 if a.baseline:
     variants = {"baseline": base, **variants}
-out = dict(GF_target_N_per_m=gf, softening=soft.to_dict(), tensile=tensile, beams={})
+out = dict(GF_target_N_per_m=gf, softening=soft.to_dict(), tensile=tensile, softening_law=a.softening_law, beams={})
 for code, sp in specs.items():
     box = Box(float(sp["length_mm"]) * 1e-3, float(sp["width_mm"]) * 1e-3, float(sp["height_mm"]) * 1e-3)
     packs = [pack(box, UniformSizes(diameter=d_mm * 1e-3), seed=s) for s in range(1, a.seeds + 1)]

@@ -41,8 +41,7 @@ from dem.calibration.material import CalibrationError, Targets, scale_params
 from dem.experiments import analysis
 from dem.lab.records import Record
 from dem.model import concrete
-from dem.model.cpm import SOFTENING_LAWS
-from dem.model.cpm import CpmParams
+from dem.model.cpm import SOFTENING_LAWS, CpmParams
 
 __all__ = ["PredictError", "material_targets", "material_params", "record_beam", "simulate_record",
            "direct_tension_target", "direct_tension_Pa", "match_direct_tension", "scale_to_direct_tension",

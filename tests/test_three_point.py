@@ -273,7 +273,7 @@ def test_convergence_runs_finer_spheres_and_keeps_the_stated_size_as_the_result(
     assert all(lv["failure_mode"] == [m] for lv, m in zip(cv["levels"], ["flexural", "flexural"]))
 
 
-def test_predict_softening_law_reaches_the_beam(tmp_path):
+def test_predict_softening_law_and_rate_factor_reach_the_beam(tmp_path):
     """``softening_law="mc2010"`` runs the beam with MC2010's bilinear bond softening: the same
     beam and packing, the same pre-peak curve, another post-peak one (a law that did not reach the
     kernel would give the same bits); a bad name is refused before anything runs."""
@@ -299,6 +299,14 @@ def test_predict_softening_law_reaches_the_beam(tmp_path):
     assert not np.allclose(ce[:n, 1], cb[:n, 1], rtol=1e-3)
     with pytest.raises(PredictError, match="softening_law"):
         predict(r, cal, seeds=(1,), threads=1, calibrate=False, softening_law="bilinear")
+    # rate_factor: the run's own crosshead speed (its bearings) is halved, and the response changes
+    half = predict(r, cal, seeds=(1,), threads=1, calibrate=False, rate_factor=0.5)
+    assert half["rate_mm_per_s"][0] == 0.5 * out["exponential"]["rate_mm_per_s"][0]
+    assert half["peak_load_N"] != out["exponential"]["peak_load_N"]
+    with pytest.raises(PredictError, match="rate_factor"):
+        predict(r, cal, seeds=(1,), threads=1, calibrate=False, rate_factor=0.0)
+    with pytest.raises(flexure.FlexureError, match="rate_factor"):
+        flexure.FlexureConfig(rate_factor=-1.0)
 
 
 def test_direct_tension_target_follows_the_record_and_mc2010(tmp_path):

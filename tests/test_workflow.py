@@ -35,6 +35,7 @@ def snakemake(workdir, *args, check=True):
         ("predict:\n  convergence_levels: 1\n", "convergence_levels"),  # a check needs 2 sizes at least
         ("predict:\n  tensile_target: flexural\n", "tensile_target"),
         ("predict:\n  softening_law: bilinear\n", "softening_law"),
+        ("predict:\n  rate_factor: 0\n", "rate_factor"),
     ],
 )
 def test_bad_config_stops_before_any_rule_and_names_the_key(tmp_path, bad, key):

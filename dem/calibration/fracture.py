@@ -140,12 +140,14 @@ def run_beam(params: CpmParams, beam: NotchedBeam, d_mm: float, max_deflection_m
     return flexure.run_flexure(pk.positions, pk.radii, params, cfg, box=(lo, hi), progress=False)
 
 
-def virtual_work_of_fracture(params: CpmParams, d_mm: float, seed: int = 1, packing=None, threads=None):
+def virtual_work_of_fracture(params: CpmParams, d_mm: float, seed: int = 1, packing=None, threads=None,
+                             rate_factor: float = 1.0):
     """RILEM TC 50-FMC work of fracture of the DEM concrete on :func:`wof_beam` (no self weight in
-    the simulation, so m·g·δ0 = 0).  Returns ``(WorkOfFracture, FlexureResult)``."""
+    the simulation, so m·g·δ0 = 0), the crosshead at ``rate_factor`` times the default speed.
+    Returns ``(WorkOfFracture, FlexureResult)``."""
     beam = wof_beam(d_mm)
     res = run_beam(params, beam, d_mm, max_deflection_mm=WOF_END_DEFLECTION_REL * beam.depth_mm,
-                   seed=seed, packing=packing, threads=threads)
+                   seed=seed, packing=packing, threads=threads, rate_factor=rate_factor)
     c = res.curve
     return analysis.work_of_fracture(c["deflection_m"], c["load_N"], beam.ligament_area_m2), res
 

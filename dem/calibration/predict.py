@@ -198,15 +198,16 @@ def end_deflection_mm(rec: Record) -> float:
 
 
 def simulate_record(rec: Record, params: CpmParams, d_mm: float, seeds=(1,), end_mm: float | None = None,
-                    threads=None, log=None) -> list:
-    """Runs of the record's specimen, one per packing seed (FlexureResults)."""
+                    threads=None, log=None, rate_factor: float = 1.0) -> list:
+    """Runs of the record's specimen, one per packing seed (FlexureResults), the crosshead at
+    ``rate_factor`` times the default speed."""
     beam = record_beam(rec)
     end = end_deflection_mm(rec) if end_mm is None else end_mm
     out = []
     for s in seeds:
         t0 = time.perf_counter()
         pk = fracture.pack_beam(beam, d_mm, seed=int(s))
-        res = fracture.run_beam(params, beam, d_mm, end, packing=pk, threads=threads)
+        res = fracture.run_beam(params, beam, d_mm, end, packing=pk, threads=threads, rate_factor=rate_factor)
         if log:
             log(f"{rec.id} seed {s}: {pk.n} spheres, peak {res.peak_load_N:.1f} N, {res.steps} steps, "
                 f"{time.perf_counter() - t0:.1f} s")
@@ -226,9 +227,10 @@ def _mean_curve(runs, end_m: float, n: int = 200):
 
 
 def calibrate_for(rec: Record, params: CpmParams, d_mm: float, calibrate_on=(), seed: int = 1, threads=None,
-                  tol: float = 0.05, log=None):
+                  tol: float = 0.05, log=None, rate_factor: float = 1.0):
     """The softening for ``rec``: on the ``calibrate_on`` records' curves (their work to their last
-    deflection, summed), else on the work-of-fracture G_F target.  Returns (params, info)."""
+    deflection, summed), else on the work-of-fracture G_F target; every beam at ``rate_factor``
+    times the default crosshead speed.  Returns (params, info)."""
     if calibrate_on:
         works, packs = [], []
         for c in calibrate_on:
@@ -244,7 +246,8 @@ def calibrate_for(rec: Record, params: CpmParams, d_mm: float, calibrate_on=(), 
             tot = 0.0
             for c, pk in zip(calibrate_on, packs):
                 end = float(np.max(c.curve.deflection_mm))
-                r = fracture.run_beam(p, record_beam(c), d_mm, end, packing=pk, threads=threads)
+                r = fracture.run_beam(p, record_beam(c), d_mm, end, packing=pk, threads=threads,
+                                      rate_factor=rate_factor)
                 dm = np.maximum.accumulate(r.curve["deflection_m"])
                 tot += fracture.record_work(dm * 1e3, r.curve["load_N"], end)
             return tot
@@ -263,7 +266,8 @@ def calibrate_for(rec: Record, params: CpmParams, d_mm: float, calibrate_on=(), 
         pk = fracture.pack_beam(fracture.wof_beam(d_mm), d_mm, seed=seed)
 
         def measure(p):
-            return fracture.virtual_work_of_fracture(p, d_mm, packing=pk, threads=threads)[0].GF_N_per_m
+            return fracture.virtual_work_of_fracture(p, d_mm, packing=pk, threads=threads,
+                                                     rate_factor=rate_factor)[0].GF_N_per_m
 
         res = fracture.calibrate_softening(measure, params, gf, tol=tol, log=log)
         info = dict(target_GF_N_per_m=gf, source=src, wof_beam_mm=fracture.wof_beam(d_mm).__dict__)
@@ -272,14 +276,19 @@ def calibrate_for(rec: Record, params: CpmParams, d_mm: float, calibrate_on=(), 
 
 
 def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_override_mm=None,
-            calibrate: bool = True, tensile: str = "split", softening_law: str = "exponential", log=None) -> dict:
+            calibrate: bool = True, tensile: str = "split", softening_law: str = "exponential",
+            rate_factor: float = 1.0, log=None) -> dict:
     """Predict ``rec`` (see the module doc).  ``tensile``: "split" (default) — the calibration's
     splitting strength as scaled; "direct" — the model's direct tension at the record's sphere size
     is then made to meet the record's axial tensile strength (:func:`match_direct_tension`).
     ``softening_law``: the bonds' tensile softening (:attr:`dem.model.cpm.CpmParams.softening`),
     "exponential" (YADE's CPM, default) or "mc2010" (fib MC2010's bilinear law), set before the
-    direct tension and fracture-energy calibrations, which then run with it.
+    direct tension and fracture-energy calibrations, which then run with it.  ``rate_factor``:
+    every beam (the work-of-fracture test, the ``calibrate_on`` records', the record's) at that
+    times the default crosshead speed (:func:`dem.experiments.flexure.auto_rate_mm_per_s`).
     Returns the JSON-ready result dict."""
+    if not (isinstance(rate_factor, (int, float)) and math.isfinite(rate_factor) and rate_factor > 0):
+        raise PredictError(f"rate_factor: must be a number > 0, got {rate_factor!r}")
     if tensile not in TENSILE_TARGETS:
         raise PredictError(f"tensile: expected one of {', '.join(TENSILE_TARGETS)}, got {tensile!r}")
     if softening_law not in SOFTENING_LAWS:
@@ -295,9 +304,10 @@ def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=No
         mat_info["tensile"] = dict(target="split")
     soft = None
     if calibrate:
-        params, soft = calibrate_for(rec, params, d_mm, calibrate_on, threads=threads, log=log)
+        params, soft = calibrate_for(rec, params, d_mm, calibrate_on, threads=threads, log=log,
+                                     rate_factor=rate_factor)
     end_mm = end_deflection_mm(rec)
-    runs = simulate_record(rec, params, d_mm, seeds, end_mm, threads=threads, log=log)
+    runs = simulate_record(rec, params, d_mm, seeds, end_mm, threads=threads, log=log, rate_factor=rate_factor)
     beam = record_beam(rec)
     peaks = np.array([r.peak_load_N for r in runs])
     grid, mean = _mean_curve(runs, end_mm * 1e-3)
@@ -318,7 +328,8 @@ def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=No
         valid=[bool(r.validity.valid) for r in runs], failure_mode=[r.validity.mode for r in runs],
         seeds=list(seeds), particle_diameter_mm=d_mm, n_spheres=[r.n_spheres for r in runs],
         steps=[r.steps for r in runs], run_wall_s=[r.wall_s for r in runs],
-        material=mat_info, softening=soft, rel_ductility=params.rel_ductility,
+        material=mat_info, softening=soft, rel_ductility=params.rel_ductility, rate_factor=rate_factor,
+        rate_mm_per_s=[r.bearings["rate_mm_per_s"] for r in runs],
         cpm_params=params.as_dict(),
     )
     if rec.curve is not None:
@@ -384,7 +395,7 @@ def convergence_verdict(levels: list[dict], tol: float = CONVERGENCE_TOL) -> dic
 
 def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_mm_0=None,
                 levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, tensile: str = "split",
-                softening_law: str = "exponential", log=None) -> dict:
+                softening_law: str = "exponential", rate_factor: float = 1.0, log=None) -> dict:
     """:func:`predict` at the material's sphere size and at ``levels − 1`` finer ones (each
     :data:`REFINE_RATIO` smaller, the softening calibrated again to the same target at each), and
     the verdict of :func:`convergence_verdict`.  The sphere size stays the material's: the result
@@ -399,7 +410,7 @@ def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), thread
         if log:
             log(f"{rec.id}: convergence level {k + 1}/{levels}, spheres of {d:.3g} mm")
         runs.append(predict(rec, cal, calibrate_on, seeds, threads, particle_override_mm=d, calibrate=calibrate,
-                            tensile=tensile, softening_law=softening_law, log=log))
+                            tensile=tensile, softening_law=softening_law, rate_factor=rate_factor, log=log))
     keep = ("particle_diameter_mm", "peak_load_N", "peak_load_sd_N", "peak_loads_N", "load_at_0p1mm_N", "work_J",
             "rel_ductility", "peak_error_percent", "load_at_0p1mm_error_percent", "work_error_percent", "rmse_N",
             "wall_s")

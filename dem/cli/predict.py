@@ -35,6 +35,9 @@ def register(sub) -> None:
     p.add_argument("--softening-law", choices=["exponential", "mc2010"], default="exponential",
                    help="the bonds' tensile softening: exponential (default; YADE's CPM) or mc2010 (fib MC2010's "
                         "bilinear stress-crack opening law, the same fracture energy for the same rel_ductility)")
+    p.add_argument("--rate-factor", type=float, default=1.0, metavar="F",
+                   help="every beam's crosshead at F times the default speed (auto_rate_mm_per_s; default 1): "
+                        "a loading-rate convergence check, e.g. 0.5 and 0.25")
     p.add_argument("--threads", type=int, default=None, help="numba threads")
     p.add_argument("--out", default=None, metavar="JSON", help="also write the result here (atomic)")
     p.add_argument("--json", action="store_true", help="machine-readable result")
@@ -61,7 +64,7 @@ def _run(args) -> int:
                              f"{DEFAULT_CALIBRATION}, or python -m dem calibrate)") from None
         kw = dict(calibrate_on=on, seeds=tuple(range(1, args.seeds + 1)), threads=args.threads,
                   calibrate=not args.no_softening, tensile=args.tensile_target,
-                  softening_law=args.softening_law,
+                  softening_law=args.softening_law, rate_factor=args.rate_factor,
                   log=lambda m: print(m, file=sys.stderr))
         if args.convergence:
             out = convergence(rec, cal, particle_mm_0=args.particle_mm, levels=args.convergence, **kw)

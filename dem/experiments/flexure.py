@@ -16,7 +16,8 @@ Setup (SI inside, mm at the edges):
   of the top / bottom layer in a zone of width ``glued_zone_mm`` at each load / support line
   move together vertically, free horizontally and in rotation (:class:`dem.model.boundary.PrescribedGroup`);
 * the crosshead speed ramps linearly from 0 over ``ramp_ms`` (as the YADE script) and then stays
-  at ``rate_mm_per_s`` (default: :func:`auto_rate_mm_per_s`, 50 mm/s for YADE's peer material);
+  at ``rate_mm_per_s`` (default: :func:`auto_rate_mm_per_s`, 50 mm/s for YADE's peer material)
+  times ``rate_factor`` (default 1);
 * ``dim = "2d"``: one layer of spheres moving in the x-z plane (y translation and x, z rotations
   blocked), the seed paper's kind of model;
 * ``gravity = True`` adds self-weight (g along −z).
@@ -85,6 +86,7 @@ class FlexureConfig:
     support_spin: str = "pin-roller"  # "pin-roller" | "free" (both roll) | "locked" (both restrained)
     glued_zone_mm: float = 20.0
     rate_mm_per_s: float | None = None  # crosshead speed; None: auto_rate_mm_per_s(material)
+    rate_factor: float = 1.0  # multiplies the crosshead speed (a rate-convergence check: 0.5, 0.25, ...)
     ramp_ms: float = 2.0
     damping: float = 0.2
     dt_safety: float = 0.8
@@ -112,6 +114,7 @@ class FlexureConfig:
 
         if self.rate_mm_per_s is not None:
             pos("rate_mm_per_s")
+        pos("rate_factor")
         for n in ("span_mm", "support_diameter_mm", "nose_diameter_mm", "glued_zone_mm",
                   "dt_safety", "max_crosshead_mm", "contact_stiffness_factor", "open_kappa_rel"):
             pos(n)
@@ -373,7 +376,7 @@ def _setup(positions, radii, params, cfg, box) -> _Run:
         sim.blocked[:] |= np.int8(2 | 8 | 32)  # y, rx, rz
     x_sup = np.array([xm - span / 2, xm + span / 2])
     x_nose = np.array([xm]) if ls == 0 else np.array([xm - ls / 2, xm + ls / 2])
-    rate = auto_rate_mm_per_s(params) if cfg.rate_mm_per_s is None else float(cfg.rate_mm_per_s)
+    rate = (auto_rate_mm_per_s(params) if cfg.rate_mm_per_s is None else float(cfg.rate_mm_per_s)) * cfg.rate_factor
     tr, vr = ramp(rate * 1e-3, cfg.ramp_ms * 1e-3)
     bearings = dict(x_support_m=(x_sup - xm).tolist(), x_load_m=(x_nose - xm).tolist(), loading=cfg.loading,
                     rate_mm_per_s=rate)

@@ -13,6 +13,7 @@
 #     softening: true         # calibrate rel_ductility to the record's GF first (--no-softening)
 #     tensile_target: split   # direct: the direct tension at the record's sphere size also meets its axial ft (--tensile-target)
 #     softening_law: exponential  # mc2010: the bonds soften on fib MC2010's bilinear curve (--softening-law)
+#     rate_factor: 1.0        # every beam's crosshead at this times the default speed (--rate-factor)
 #     convergence_levels: 0   # sphere-size check (--convergence N): N - 1 finer sizes, 1.25x each; 0: off
 
 PREDICT = config.get("predict", {}) or {}
@@ -64,6 +65,7 @@ rule predict:
         softening=bool(PREDICT.get("softening", True)),
         tensile=PREDICT.get("tensile_target", "split"),
         softening_law=PREDICT.get("softening_law", "exponential"),
+        rate_factor=float(PREDICT.get("rate_factor", 1.0)),
         convergence_levels=int(PREDICT.get("convergence_levels", 0)),
     threads: threads_of("predict")
     # the longest single job (GF calibration + the record's beam): started as soon as its

@@ -1,5 +1,5 @@
 """Snakemake wrapper: predict one test record — what ``python -m dem predict RECORD
-[--calibrate-on ...] --seeds N [--particle-mm D] [--no-softening] [--tensile-target T] [--softening-law L] [--convergence N] --out JSON`` does (science in dem.calibration.predict)."""
+[--calibrate-on ...] --seeds N [--particle-mm D] [--no-softening] [--tensile-target T] [--softening-law L] [--rate-factor F] [--convergence N] --out JSON`` does (science in dem.calibration.predict)."""
 import json
 import sys
 
@@ -20,7 +20,7 @@ try:
     on = [load_record(r) for r in p.calibrate_on]
     cal = read_calibration(sm.input.calibration)
     kw = dict(calibrate_on=on, seeds=tuple(range(1, int(p.seeds) + 1)), threads=sm.threads, calibrate=p.softening,
-              tensile=p.tensile, softening_law=p.softening_law, log=log.info)
+              tensile=p.tensile, softening_law=p.softening_law, rate_factor=float(p.rate_factor), log=log.info)
     if p.convergence_levels:
         out = convergence(rec, cal, particle_mm_0=p.particle_mm, levels=int(p.convergence_levels), **kw)
     else:

@@ -74,6 +74,7 @@ rule all:
         flexure_outputs(),
         calibration_outputs(),
         prediction_outputs(),
+        softened_outputs(),
         fitted_outputs(),
         [f"{RESULTS}/beams/leave_one_out.md"] if loo_outputs() else [],
         mix_outputs(),

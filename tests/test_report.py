@@ -107,14 +107,14 @@ def test_report_sections_figures_and_numbers(stages, tmp_path):
     cal = _calibration_file(tmp_path / "calibration.h5")
     out = _build(stages, tmp_path / "report.html", calibration=[cal],
                  predictions=[stages / "pred_L2_seed1.h5"], fitted=[stages / "fit_L1_seed1.h5"],
-                 figures_dir=tmp_path / "figs")
+                 softened=[stages / "pred_L2_seed1.h5"], figures_dir=tmp_path / "figs")
     doc = _parse(out)
     text = " ".join(doc.text)
     for sec in ("gradation", "packing", "calibration", "flexure", "strength", "audit", "provenance"):
         assert sec in doc.ids, sec
-    # every image embedded as a PNG data URI: 3 gradation + 2 per flexure run (3 runs) + calibration
+    # every image embedded as a PNG data URI: 3 gradation + 2 per flexure run (4 runs) + calibration
     srcs = [a["src"] for tag, a in doc.attrs if tag == "img"]
-    assert len(srcs) == 3 + 2 * 3 + 1
+    assert len(srcs) == 3 + 2 * 4 + 1
     for s in srcs:
         assert s.startswith("data:image/png;base64,")
         assert base64.b64decode(s.split(",", 1)[1]).startswith(b"\x89PNG")
@@ -131,8 +131,15 @@ def test_report_sections_figures_and_numbers(stages, tmp_path):
     R = flexure.read_result(stages / "pred_L2_seed1.h5")["summary"]["flexural_strength_MPa"]
     assert f"{R:.2f} (n = 1) — WARNING: 1 run(s) NOT of the specimen's dimensions" in text
     assert "DEM PREDICTED" in text and "a fit, not a prediction" in text
+    assert "softening calibrated to G_F" in text and "Prediction (softening calibrated to G_F) runs" in text
     err = 100 * (R - 6.0408) / 6.0408
     assert f"{err:+.1f}" in text
+    # L2's row: the prediction and the G_F-softened prediction (here the same file), each with R
+    # and its error, side by side
+    row = text[text.index("L2 100 × 105 × 450"):]
+    cell = f"{R:.2f} (n = 1) — WARNING: 1 run(s) NOT of the specimen's dimensions"
+    assert row.count(cell, 0, row.index("mean of the beams")) == 2
+    assert re.search(re.escape(cell) + r".{0,200}?" + re.escape(f"{err:+.1f}") + r"\s+" + re.escape(cell), row)
     # calibration: runs spent and the micro-parameters
     assert re.search(r"DEM runs spent on the calibration:\s*11\s*; on the seed-scatter \(uncertainty\) runs: 6", text)
     assert "sigma_t" in text and "rel. s.d." in text
@@ -163,11 +170,12 @@ def test_report_absent_sections_say_not_run(stages, tmp_path):
     out = report.build_report(tmp_path / "r.html", audit=stages / "audit.h5", experiments_csv=EXPERIMENTS)
     text = " ".join(_parse(out).text)
     assert "not run (no calibration stage file given)" in text
-    # no prediction and no fit given: both columns say so for each beam; paper's DEM shown as reported
-    assert text.count("not run") >= 1 + 2 * 3
+    # no prediction, no G_F-softened prediction and no fit given: the three columns say so for each
+    # beam; paper's DEM shown as reported
+    assert text.count("not run") >= 1 + 3 * 3
     # L1: recomputed 14660*450/(105*105^2) = 5.699 -> paper's DEM 5.68 is -0.3 % (vs printed 5.70: -0.4 %)
     assert re.search(r"L1\s+105 × 105 × 450\s+14\.66\s+5\.70\s+5\.70\s+not run\s+—\s+not run\s+—\s+"
-                     r"5\.68\s+-0\.3\s+-0\.4", text)
+                     r"not run\s+—\s+5\.68\s+-0\.3\s+-0\.4", text)
     # L2: 6.11 against 6.041 -> +1.1 %, against the printed 7.12 -> -14.2 %
     assert re.search(r"6\.11\s+\+1\.1\s+-14\.2", text)
 

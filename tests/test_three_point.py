@@ -390,3 +390,34 @@ def test_report_overlays_a_record_and_its_prediction(tmp_path):
         report.build_report(tmp_path / "r3.html", experiments_csv="data/seed/flexure_tests.csv",
                             record_predictions=[bad])
     assert not (tmp_path / "r3.html").exists()
+
+
+def test_softening_stage_writes_the_calibration_with_its_softening_and_its_target(tmp_path):
+    """The softening stage (rule softening_calibration): the calibration's parameters with
+    rel_ductility from the work-of-fracture calibration, the G_F target from fib MC2010 of the
+    calibration's fc, in a stage file whose cpm_params a flexure stage reads; a bad sphere size is
+    refused and nothing is written.  (tol so wide that one work-of-fracture run decides.)"""
+    import json
+
+    import stageio
+    from dem.calibration import Targets, write_calibration
+    from dem.model import concrete
+
+    tg = Targets()
+    ach = dict(E=tg.E, nu=tg.nu, fc=tg.fc, ft_split=tg.ft_split)
+    res = dict(params=CpmParams(rel_ductility=17.0), achieved=ach, rel_error={k: 0.0 for k in ach}, converged=True,
+               runs=1, slopes={}, history=[], curves={})
+    cal = tmp_path / "cal.h5"
+    write_calibration(cal, res, tg, dict(runs=0, per_seed=[], macro_cv={}, param_rel_sd={}), params_meta={"seeds": [1]})
+    out = tmp_path / "cal_gf.h5"
+    soft = fracture.softening_stage(cal, out, d_mm=20.0, threads=1, tol=10.0)
+    assert soft["runs"] == 1 and soft["rel_ductility"] == 17.0
+    assert soft["GF_target_N_per_m"] == pytest.approx(concrete.fracture_energy_N_per_m(tg.fc / 1e6))
+    assert "MC2010" in soft["GF_source"] and soft["achieved"] > 0
+    attrs = stageio.stage_attrs(out, "softening")
+    p = CpmParams(**json.loads(attrs["cpm_params"]))
+    assert p == CpmParams(rel_ductility=17.0)
+    assert attrs["GF_target_N_per_m"] == soft["GF_target_N_per_m"]
+    with pytest.raises(fracture.FractureError, match="d_mm"):
+        fracture.softening_stage(cal, tmp_path / "bad.h5", d_mm=0.0)
+    assert not (tmp_path / "bad.h5").exists()

@@ -21,6 +21,7 @@
 calibration:         {threads: 1, mem_mb: 2000, runtime: 60}
 flexure:             {threads: 1, mem_mb: 2000, runtime: 30}
 prediction:          {threads: 1, mem_mb: 2000, runtime: 30}
+softening_calibration: {threads: 1, mem_mb: 2000, runtime: 60}   # up to 5 work-of-fracture beams
 fitted_flexure:      {threads: 1, mem_mb: 2000, runtime: 30}
 mix_beam:            {threads: 1, mem_mb: 2000, runtime: 30}
 grading_calibration: {threads: 1, mem_mb: 2000, runtime: 60}

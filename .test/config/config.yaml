@@ -29,6 +29,7 @@ calibration:
 prediction:
   specimens: .test/data/specimens.csv
   seeds: [1]
+  softening_calibrated: false       # the G_F-calibrated beams: a work-of-fracture calibration, too long here
 mixes:
   table: .test/data/mixes.csv
   seeds: [1]

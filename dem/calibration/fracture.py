@@ -41,7 +41,7 @@ from dem.model.cpm import CpmParams
 
 __all__ = ["FractureError", "particle_diameter_mm", "mc2010_GF_N_per_m", "WOF_BEAM", "NotchedBeam",
            "pack_beam", "three_point_config", "virtual_work_of_fracture", "record_work", "calibrate_softening",
-           "SofteningResult"]
+           "SofteningResult", "softening_stage", "SOFTENING_STAGE"]
 
 
 class FractureError(ValueError):
@@ -233,3 +233,45 @@ def calibrate_softening(measure, params: CpmParams, target: float, tol: float = 
     p, m, err = best
     return SofteningResult(p, float(target), m, err, abs(err) <= tol, len(hist), hist,
                            time.perf_counter() - t0, what)
+
+
+#: stage name of :func:`softening_stage`'s file
+SOFTENING_STAGE = "softening"
+
+
+def softening_stage(calibration_h5, out_h5, d_mm: float, GF_N_per_m: float | None = None, seed: int = 1,
+                    threads=None, tol: float = 0.05, log=None) -> dict:
+    """The stage of a calibration with its softening calibrated to a fracture energy: read the
+    ``calibration`` stage file, calibrate ``rel_ductility`` by :func:`calibrate_softening` with the
+    virtual work-of-fracture test at spheres of ``d_mm`` (the calibration's own size) to
+    ``GF_N_per_m``, else fib MC2010's 73·fcm^0.18 (eq. 5.1-9) of the calibration's fc target, and
+    write ``out_h5`` (stage ``softening``): attrs ``cpm_params`` (JSON, what a flexure stage reads
+    as its material), ``softening`` (the calibration's runs), ``GF_target_N_per_m``, ``GF_source``.
+    Nothing of a beam test is used: the result is still a prediction.  Returns the softening dict."""
+    import json
+
+    import stageio
+    from dem.calibration.material import read_calibration
+
+    if not (isinstance(d_mm, (int, float)) and math.isfinite(d_mm) and d_mm > 0):
+        raise FractureError(f"d_mm: the sphere diameter must be a positive number, got {d_mm!r}")
+    cal = read_calibration(calibration_h5)
+    if GF_N_per_m is None:
+        fc = cal["targets"].fc / 1e6
+        GF_N_per_m, src = mc2010_GF_N_per_m(fc), f"fib MC2010 73 fcm^0.18 (eq. 5.1-9), fcm = {fc:.4g} MPa (the calibration's target)"
+    else:
+        src = "given"
+    pk = pack_beam(wof_beam(d_mm), d_mm, seed=seed)
+    res = calibrate_softening(
+        lambda p: virtual_work_of_fracture(p, d_mm, packing=pk, threads=threads)[0].GF_N_per_m,
+        cal["params"], GF_N_per_m, tol=tol, log=log)
+    soft = dict(res.to_dict(), GF_target_N_per_m=GF_N_per_m, GF_source=src, d_mm=d_mm, seed=seed,
+                wof_beam_mm=wof_beam(d_mm).__dict__)
+    with stageio.write_stage(out_h5, SOFTENING_STAGE, params=dict(d_mm=d_mm, GF_N_per_m=GF_N_per_m, seed=seed, tol=tol),
+                             inputs=[calibration_h5]) as f:
+        f.attrs["cpm_params"] = json.dumps(res.params.as_dict(), sort_keys=True)
+        f.attrs["softening"] = json.dumps(soft, default=str)
+        f.attrs["GF_target_N_per_m"] = GF_N_per_m
+        f.attrs["GF_source"] = src
+        f.attrs["mode"] = "softening calibrated to G_F by the virtual work-of-fracture test (a prediction)"
+    return soft

@@ -74,12 +74,12 @@ def figure_for(stage_h5, suffix: str) -> Path:
 
 
 def report_figures(*, gradation: Iterable = (), flexure: Iterable = (), predictions: Iterable = (),
-                   fitted: Iterable = ()) -> list[Path]:
+                   fitted: Iterable = (), softened: Iterable = ()) -> list[Path]:
     """The PNG files :func:`build_report` embeds from disk for these stage files (in the order it
     embeds them), so that a Snakemake rule can declare them as inputs.  Listed whether or not they
     exist yet (the report marks a missing one)."""
     out = [figure_for(g, s) for g in gradation for s in GRADATION_FIGURE_SUFFIXES]
-    for group in (flexure, predictions, fitted):
+    for group in (flexure, predictions, softened, fitted):
         out += [figure_for(f, s) for f in group for s in FLEXURE_FIGURE_SUFFIXES]
     return out
 
@@ -512,13 +512,14 @@ def _experiments(experiments_csv, audit_path) -> tuple[Any, str]:
     return None, f"{p} (not found)"
 
 
-def _section_strength(table, source: str, predictions: list[tuple[Path, dict]], fitted: list[tuple[Path, dict]]) -> str:
+def _section_strength(table, source: str, predictions: list[tuple[Path, dict]], fitted: list[tuple[Path, dict]],
+                      softened: list[tuple[Path, dict]] = ()) -> str:
     if table is None:
         return f"<p class=\"missing\">no experimental table: {_e(source)}</p>"
     specimens = table.to_dict("records")
-    groups = {"pred": {}, "fit": {}}
+    groups = {"pred": {}, "fit": {}, "soft": {}}
     unmatched = []
-    for key, runs in (("pred", predictions), ("fit", fitted)):
+    for key, runs in (("pred", predictions), ("fit", fitted), ("soft", softened)):
         for p, r in runs:
             code = specimen_for_run(p.name, r.get("geometry") or {}, specimens)
             if code is None:
@@ -533,10 +534,13 @@ def _section_strength(table, source: str, predictions: list[tuple[Path, dict]], 
         dims = f"{sp['width_mm']:g} × {sp['height_mm']:g} × {sp['span_mm']:g}"
         pst = _stats_for(groups["pred"][code], sp) if code in groups["pred"] else None
         fst = _stats_for(groups["fit"][code], sp) if code in groups["fit"] else None
+        sst = _stats_for(groups["soft"][code], sp) if code in groups["soft"] else None
         paper = sp.get("dem_flexural_strength_MPa") if has_paper else None
         rows.append([code, dims, _n(sp.get("load_N"), 2, 1e-3), _n(R_rep, 2), _n(R_re, 2),
                      _Raw(f'<span class="pred">{_e(_fmt_stats(pst))}</span>'),
                      _err(pst["mean"] if pst and pst.get("n") else None, R_re),
+                     _Raw(f'<span class="pred">{_e(_fmt_stats(sst))}</span>'),
+                     _err(sst["mean"] if sst and sst.get("n") else None, R_re),
                      _Raw(f'<span class="fit">{_e(_fmt_stats(fst))}</span>'),
                      _err(fst["mean"] if fst and fst.get("n") else None, R_re),
                      _n(paper, 2) if paper is not None else "not given", _err(paper, R_re), _err(paper, R_rep)])
@@ -552,14 +556,19 @@ def _section_strength(table, source: str, predictions: list[tuple[Path, dict]], 
                    for sp in specimens])
         fm = mean([(_stats(groups["fit"][str(sp["code"])]) if str(sp["code"]) in groups["fit"] else {}).get("mean")
                    for sp in specimens])
+        sm_ = mean([(_stats(groups["soft"][str(sp["code"])]) if str(sp["code"]) in groups["soft"] else {}).get("mean")
+                    for sp in specimens])
         rows.append(["mean of the beams", "", "", _n(rep, 2) + " (mean of the rows)", _n(rec, 2),
                      _Raw(f'<span class="pred">{_n(pm, 2) if pm is not None else "not run"}</span>'), _err(pm, rec),
+                     _Raw(f'<span class="pred">{_n(sm_, 2) if sm_ is not None else "not run"}</span>'), _err(sm_, rec),
                      _Raw(f'<span class="fit">{_n(fm, 2) if fm is not None else "not run"}</span>'), _err(fm, rec),
                      _n(pap, 2) if pap is not None else "not given", _err(pap, rec), _err(pap, rep)])
     hdr = ["beam", "b × d × span [mm]", "load P [kN]", "R experimental, as reported [MPa]",
            "R experimental, recomputed P·L/(b·d²) [MPa] (used)",
            "DEM PREDICTED [MPa] (calibrated on material tests)",
-           "error of prediction [%]", "DEM FITTED [MPa] (calibrated on the beams: a fit, not a prediction)",
+           "error of prediction [%]",
+           "DEM PREDICTED, softening calibrated to G_F [MPa] (work-of-fracture test; nothing of the beams)",
+           "error of that prediction [%]", "DEM FITTED [MPa] (calibrated on the beams: a fit, not a prediction)",
            "error of fit [%]", "paper's DEM [MPa]", "paper's DEM error vs recomputed [%]",
            "paper's DEM error vs reported [%]"]
     out = [_table(hdr, rows, "strength")]
@@ -570,9 +579,9 @@ def _section_strength(table, source: str, predictions: list[tuple[Path, dict]], 
                "material tests only (the beams' results are not used), <span class=\"fit\">fits</span> use "
                "parameters calibrated on the beam tests themselves and prove only that the model can be fitted. "
                "\"not run\": no such run was given to the report.</p>")
-    for key, runs in (("pred", predictions), ("fit", fitted)):
+    for key, runs in (("pred", predictions), ("soft", softened), ("fit", fitted)):
         if runs:
-            label = "Prediction" if key == "pred" else "Fit"
+            label = {"pred": "Prediction", "soft": "Prediction (softening calibrated to G_F)", "fit": "Fit"}[key]
             out.append(f"<h3>{label} runs</h3>")
             body, _ = _section_flexure(runs, label.lower())
             out.append(body)
@@ -837,7 +846,7 @@ def _section_timings(bench: list[dict]) -> str:
 
 # ------------------------------------------------------------------------------------ the report
 def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, calibration=(), predictions=(),
-                 fitted=(), experiments_csv="data/seed/flexure_tests.csv", config=None,
+                 fitted=(), softened=(), experiments_csv="data/seed/flexure_tests.csv", config=None,
                  figures_dir=None, title: str = "concrete-dem: run report", mix_sweep=None,
                  record_predictions=(), benchmarks=()) -> Path:
     """Write the run's report as one self-contained HTML file ``out_html`` (atomic) and return its path.
@@ -847,7 +856,9 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     audit : the audit stage file (or None).
     calibration : calibration stage files (their virtual-test curves are plotted and embedded).
     predictions : flexure stage files of beams with the specimens' own dimensions run with parameters
-        calibrated on material tests; fitted : the same with parameters calibrated on the beams.
+        calibrated on material tests; softened : the same with the softening calibrated to G_F by the
+        virtual work-of-fracture test (still a prediction); fitted : the same with parameters
+        calibrated on the beams.
     experiments_csv : the experimental flexure table (code, height_mm, width_mm, span_mm, load_N,
         flexural_strength_MPa[, dem_flexural_strength_MPa]); when missing, the audit's copy is used.
     config : the run's configuration (a mapping; dumped as YAML).
@@ -862,16 +873,17 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     kind; nothing is written then.
     """
     grad_p, pack_p, flex_p = _paths(gradation), _paths(packing), _paths(flexure)
-    cal_p, pred_p, fit_p = _paths(calibration), _paths(predictions), _paths(fitted)
+    cal_p, pred_p, fit_p, soft_p = _paths(calibration), _paths(predictions), _paths(fitted), _paths(softened)
     audit_p = Path(audit) if audit is not None else None
     mix_p = Path(mix_sweep) if mix_sweep is not None else None
     rp_p = _paths(record_predictions)
-    for p in [*grad_p, *pack_p, *flex_p, *cal_p, *pred_p, *fit_p, *rp_p] + ([audit_p] if audit_p else []) + ([mix_p] if mix_p else []):
+    for p in [*grad_p, *pack_p, *flex_p, *cal_p, *pred_p, *fit_p, *soft_p, *rp_p] + ([audit_p] if audit_p else []) + ([mix_p] if mix_p else []):
         if not p.is_file():
             raise ReportError(f"{p}: report input not found")
     flex_runs = [(p, _read_flexure(p)) for p in flex_p]
     pred_runs = [(p, _read_flexure(p)) for p in pred_p]
     fit_runs = [(p, _read_flexure(p)) for p in fit_p]
+    soft_runs = [(p, _read_flexure(p)) for p in soft_p]
     table, table_src = _experiments(experiments_csv, audit_p)
     bench = read_benchmarks(benchmarks)
 
@@ -885,7 +897,7 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     sections.append(("flexure", "Flexure runs (ASTM C78 four-point bending)", f_html))
     sections.append(("strength", "Strength error: experiment against DEM",
                      f'<p class="note">Experimental table: {_e(table_src)}</p>'
-                     + _section_strength(table, table_src, pred_runs, fit_runs)))
+                     + _section_strength(table, table_src, pred_runs, fit_runs, soft_runs)))
     sections.append(("mixes", "Mix what-ifs", _section_mixes(mix_p)))
     sections.append(("records", "Test records against their prediction", _section_record_predictions(rp_p)))
     sections.append(("audit", "Audit of the experimental records", _section_audit(audit_p)
@@ -893,7 +905,8 @@ def build_report(out_html, *, gradation=(), packing=(), flexure=(), audit=None, 
     sections.append(("timings", "Timings per rule", _section_timings(bench)))
     stage_files = ([("gradation", p) for p in grad_p] + [("packing", p) for p in pack_p]
                    + [("flexure", p) for p in flex_p] + [("calibration", p) for p in cal_p]
-                   + [("prediction", p) for p in pred_p] + [("fit", p) for p in fit_p]
+                   + [("prediction", p) for p in pred_p] + [("prediction, G_F softening", p) for p in soft_p]
+                   + [("fit", p) for p in fit_p]
                    + ([("audit", audit_p)] if audit_p else []) + ([("mix sweep", mix_p)] if mix_p else []))
     extra = ([Path(experiments_csv)] if experiments_csv is not None else []) + rp_p
     sections.append(("provenance", "Provenance", _section_provenance(config, stage_files, extra)))

@@ -115,6 +115,70 @@ rule prediction:
         "../scripts/run_flexure.py"
 
 
+# ---- the honest prediction with the softening calibrated to G_F (fib MC2010's 73 fcm^0.18 of the
+# calibration's fc, or prediction.GF_N_per_m): the calibration's rel_ductility replaced by the one
+# that makes the virtual work-of-fracture test dissipate that G_F at the packing's sphere size,
+# then the same specimen beams (nothing of the beams is used: still a prediction)
+
+def softened_outputs():
+    if not PRED.get("softening_calibrated", True):
+        return []
+    return expand(f"{RESULTS}/beams/{{code}}/{{model}}_gf_seed{{seed}}.h5", code=list(SPECIMENS),
+                  model=PRED["models"], seed=PRED["seeds"])
+
+
+rule softening_calibration:
+    input:
+        calibration=f"{RESULTS}/calibration/{{model}}.h5",
+        code=code_inputs("run_softening.py"),
+    output:
+        h5=f"{RESULTS}/calibration/{{model}}_gf.h5",
+    wildcard_constraints:
+        model="uniform",
+    params:
+        d_mm=2.0 * PACK["radius_mm"],
+        GF_N_per_m=PRED.get("GF_N_per_m"),
+    threads: threads_of("softening_calibration")
+    priority: 25
+    resources:
+        **resources_of("softening_calibration"),
+    benchmark:
+        benchmark_of("softening_calibration", 'model'),
+    log:
+        f"{RESULTS}/logs/softening_calibration_{{model}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
+    script:
+        "../scripts/run_softening.py"
+
+
+rule softened_prediction:
+    input:
+        packing=f"{RESULTS}/beams/{{code}}/{{model}}_seed{{seed}}.packing.h5",
+        material=f"{RESULTS}/calibration/{{model}}_gf.h5",
+        code=code_inputs("run_flexure.py"),
+    output:
+        h5=f"{RESULTS}/beams/{{code}}/{{model}}_gf_seed{{seed}}.h5",
+        load=f"{RESULTS}/beams/{{code}}/{{model}}_gf_seed{{seed}}.load.png",
+        cracks=f"{RESULTS}/beams/{{code}}/{{model}}_gf_seed{{seed}}.cracks.png",
+    wildcard_constraints:
+        model="uniform",
+        seed=r"\d+",
+    params:
+        flexure=lambda w: {**FLEX, "span_mm": float(SPECIMENS[w.code]["span_mm"])},
+    threads: threads_of("prediction")
+    resources:
+        **resources_of("prediction"),
+    benchmark:
+        benchmark_of("softened_prediction", 'code', 'model', 'seed'),
+    log:
+        f"{RESULTS}/logs/softened_prediction_{{code}}_{{model}}_seed{{seed}}.log",
+    conda:
+        "../envs/concrete-dem.yaml"
+    script:
+        "../scripts/run_flexure.py"
+
+
 # ---- the beam-fitted modes: "fit_all" is fitted on every beam and run on them (a fit, as the paper
 # did); "fit_on-X" is fitted on beam X only and run on the others (leave-one-out)
 

@@ -9,6 +9,7 @@ def report_inputs():
         audit=f"{RESULTS}/audit/seed.h5",
         calibration=calibration_outputs(),
         predictions=prediction_outputs(),
+        softened=softened_outputs(),
         fitted=fitted_outputs(),
         experiments=os.path.join(SEED_DIR, "flexure_tests.csv"),
         mix_sweep=[p for p in mix_outputs() if p.endswith((".h5", ".png"))],
@@ -22,12 +23,16 @@ def report_benchmarks(wildcards):
     out = expand(f"{b}/packing/{{model}}_{{seed}}.tsv", model=PACK["models"], seed=PACK["seeds"])
     out += expand(f"{b}/flexure/{{model}}_{{seed}}.tsv", model=PACK["models"], seed=PACK["seeds"])
     out += [f"{RESULTS}/benchmarks/calibration/{m}.tsv" for m in PRED["models"]]
+    if PRED.get("softening_calibrated", True):
+        out += [f"{RESULTS}/benchmarks/softening_calibration/{m}.tsv" for m in PRED["models"]]
     for c in SPECIMENS:
         for m in PRED["models"]:
             for s in PRED["seeds"]:
                 out.append(f"{RESULTS}/benchmarks/specimen_packing/{c}_{m}_{s}.tsv")
                 out.append(f"{RESULTS}/benchmarks/prediction/{c}_{m}_{s}.tsv")
                 out.append(f"{RESULTS}/benchmarks/fitted_flexure/{c}_{m}_all_{s}.tsv")
+                if PRED.get("softening_calibrated", True):
+                    out.append(f"{RESULTS}/benchmarks/softened_prediction/{c}_{m}_{s}.tsv")
     out += [f"{RESULTS}/benchmarks/mix_beam/{m}_{s}.tsv" for m in MIXES for s in MIX_SEEDS] if MIXES else []
     if MIXES and MIX_MODEL == "graded":
         for g in sorted({mix_grading(m) for m in MIXES}):

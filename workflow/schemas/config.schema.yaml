@@ -90,6 +90,8 @@ properties:
         minItems: 1
         items: {type: integer, minimum: 0}
         default: [1, 2, 3]
+      softening_calibrated: {type: boolean, default: true, description: "also predict the beams with the softening (rel_ductility) calibrated to G_F by the virtual work-of-fracture test (rules softening_calibration, softened_prediction)"}
+      GF_N_per_m: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "the G_F target of that calibration (null: fib MC2010 73 fcm^0.18 of the calibration's fc target)"}
   mixes:
     description: >-
       mix-design what-ifs (dem.mix.whatif, workflow/rules/mix.smk): a mix table (CSV name, cement_kg_m3,

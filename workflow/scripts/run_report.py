@@ -1,7 +1,7 @@
 """Snakemake wrapper: the run's self-contained HTML report (science in dem.report.html.build_report).
 
 Inputs (named, each a list; any may be empty): gradation, packing, flexure, calibration,
-predictions, fitted, benchmarks (Snakemake benchmark files of the DEM jobs); audit (one file or empty);
+predictions, softened (the same beams with the softening calibrated to G_F), fitted, benchmarks (Snakemake benchmark files of the DEM jobs); audit (one file or empty);
 mix_sweep (the mix sweep's .h5 and .png, or empty: no what-ifs); record_predictions (python -m dem
 predict JSON files); experiments (the experimental flexure table,
 optional: default data/seed/flexure_tests.csv beside the workflow).  Output: html; optional
@@ -37,7 +37,7 @@ out = report.build_report(
     sm.output.html,
     gradation=_list("gradation"), packing=_list("packing"), flexure=_list("flexure"),
     audit=audit[0] if audit else None, calibration=_list("calibration"),
-    predictions=_list("predictions"), fitted=_list("fitted"),
+    predictions=_list("predictions"), softened=_list("softened"), fitted=_list("fitted"),
     experiments_csv=experiments[0], config=dict(cfg) if cfg is not None else None,
     figures_dir=str(figures) if figures else None,
     mix_sweep=mix_sweep[0] if mix_sweep else None, benchmarks=_list("benchmarks"),

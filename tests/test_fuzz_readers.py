@@ -12,7 +12,7 @@ import signal
 import tempfile
 from pathlib import Path
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 REPO = Path(__file__).resolve().parents[1]
@@ -118,6 +118,7 @@ def test_record_yaml_any_bytes(data):
 @settings(**SETTINGS)
 @given(data=st.one_of(st.binary(max_size=400), st.text(max_size=300).map(lambda t: t.encode("utf-8", "surrogatepass")),
                       _mutated(b"time_s,load_N,crosshead_mm\n0,0,0\n1,5,0.001\n")))
+@example(data=b"\r\x00")  # found by this test on 2026-12-21: csv's own error escaped as a traceback
 def test_record_curve_any_bytes(data):
     """curve.csv fuzzed beside the shipped record.yaml (a curve that short is never a valid record)."""
     from dem.__main__ import main

@@ -22,6 +22,7 @@ calibration:         {threads: 1, mem_mb: 2000, runtime: 60}
 flexure:             {threads: 1, mem_mb: 2000, runtime: 30}
 prediction:          {threads: 1, mem_mb: 2000, runtime: 30}
 softening_calibration: {threads: 1, mem_mb: 2000, runtime: 60}   # up to 5 work-of-fracture beams
+softened_prediction: {threads: 1, mem_mb: 2000, runtime: 30}
 fitted_flexure:      {threads: 1, mem_mb: 2000, runtime: 30}
 mix_beam:            {threads: 1, mem_mb: 2000, runtime: 30}
 grading_calibration: {threads: 1, mem_mb: 2000, runtime: 60}

@@ -400,6 +400,27 @@ def _read_text(path: Path, max_bytes: int) -> str:
         raise RecordError(path, msg[len(prefix):] if msg.startswith(prefix) else msg) from None
 
 
+class _csv_rows:
+    """A csv.reader whose csv.Error (a bare carriage return or NUL inside a field: not a record's
+    CSV) becomes a RecordError naming the file and the line."""
+
+    def __init__(self, path, reader):
+        self.path, self.reader = path, reader
+
+    @property
+    def line_num(self) -> int:
+        return self.reader.line_num
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        try:
+            return next(self.reader)
+        except csv.Error as exc:
+            raise RecordError(self.path, f"not a comma-separated table ({exc})", line=max(self.reader.line_num, 1)) from None
+
+
 def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...],
                 warnings: list[str] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """Read a numeric CSV strictly. Returns ({column: array}, 1-based line number of each row).
@@ -409,7 +430,7 @@ def _read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...]
     long = next((i for i, ln in enumerate(text.splitlines(), start=1) if len(ln) > MAX_LINE_CHARS), None)
     if long is not None:
         raise RecordError(path, f"longer than {MAX_LINE_CHARS} characters: not a record's CSV line", line=long)
-    reader = csv.reader(io.StringIO(text))
+    reader = _csv_rows(path, csv.reader(io.StringIO(text)))
     try:
         header = next(reader)
     except StopIteration:

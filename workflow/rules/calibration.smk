@@ -166,9 +166,9 @@ rule softened_prediction:
         seed=r"\d+",
     params:
         flexure=lambda w: {**FLEX, "span_mm": float(SPECIMENS[w.code]["span_mm"])},
-    threads: threads_of("prediction")
+    threads: threads_of("softened_prediction")
     resources:
-        **resources_of("prediction"),
+        **resources_of("softened_prediction"),
     benchmark:
         benchmark_of("softened_prediction", 'code', 'model', 'seed'),
     log:

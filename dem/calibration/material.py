@@ -192,7 +192,7 @@ def _with_s(p: CpmParams, s: float) -> CpmParams:
     return replace(p, sigma_t=s * p.young * p.eps0)
 
 
-def _scale_eps0(p: CpmParams, f: float) -> CpmParams:
+def scale_stresses(p: CpmParams, f: float) -> CpmParams:
     """ε0 × f with sigma_t × f (s = sigma_t/(young ε0) kept): every stress scales by f exactly."""
     return replace(p, eps0=p.eps0 * f, sigma_t=p.sigma_t * f)
 
@@ -256,7 +256,7 @@ def calibrate(cal: Calibrator, targets: Targets, base: CpmParams | None = None, 
         raise CalibrationError("calibration: every compression run failed; no fc/ft_split point")
     best = min(spts, key=lambda t: abs(t[2] - R_t))
     _, x_b, R_b, fc_b, ft_b, eps0_b, p_b = best
-    p = _scale_eps0(p_b, targets.ft_split / ft_b)
+    p = scale_stresses(p_b, targets.ft_split / ft_b)
     insensitive = abs(R_b - R_t) > inner * R_t
     # 5. verification
     ve = cal.elastic(p)
@@ -349,7 +349,7 @@ def _ratio_search(cal, p, targets, lever, inner, max_iter, spts, start=None):
     if start is not None:  # continue from a point already run (by an earlier lever): no new run
         _, _, R0, _, ft0, _, p0 = start
         mine.append((x, R0))
-        p = _scale_eps0(p0, targets.ft_split / ft0)
+        p = scale_stresses(p0, targets.ft_split / ft0)
         step = math.log(R_t / R0) / slope_R
         x = x * math.exp(max(-math.log(1.12), min(math.log(1.12), step)))
     for _ in range(max_iter):
@@ -366,7 +366,7 @@ def _ratio_search(cal, p, targets, lever, inner, max_iter, spts, start=None):
         R = rc.peak_stress / rs.ft_split
         mine.append((x, R))
         spts.append((lever, x, R, rc.peak_stress, rs.ft_split, p.eps0, p))
-        p = _scale_eps0(p, targets.ft_split / rs.ft_split)
+        p = scale_stresses(p, targets.ft_split / rs.ft_split)
         if abs(R - R_t) <= inner * R_t:
             return p, dict(converged=True, slope=slope_R, note="")
         if len(mine) >= 2:

@@ -37,7 +37,7 @@ from dataclasses import replace
 import numpy as np
 
 from dem.calibration import fracture
-from dem.calibration.material import CalibrationError, Targets, scale_params
+from dem.calibration.material import CalibrationError, Targets, scale_params, scale_stresses
 from dem.experiments import analysis
 from dem.lab.records import Record
 from dem.model import concrete
@@ -161,7 +161,7 @@ def scale_to_direct_tension(params: CpmParams, d_mm: float, target_Pa: float, so
     runs = direct_tension_Pa(params, d_mm, seeds, threads, dims)
     meas = float(np.mean(runs))
     f = target_Pa / meas
-    out = replace(params, eps0=params.eps0 * f, sigma_t=params.sigma_t * f)
+    out = scale_stresses(params, f)
     info = dict(target="direct", target_MPa=target_Pa / 1e6, source=source, seeds=list(seeds),
                 measured_before_MPa=[r / 1e6 for r in runs], factor=f, wall_s=time.perf_counter() - t0)
     if log:

@@ -1,6 +1,8 @@
 """Is the B93 prediction quasi-static?  The B93 beam of one packing seed, with the parameters a
 ``python -m dem predict data/records/hoover_b93 --json`` run ended with (its ``cpm_params``), at
-crosshead speeds that are fractions of the default (dem.experiments.flexure.auto_rate_mm_per_s).
+crosshead speeds that are fractions of the default (dem.experiments.flexure.auto_rate_mm_per_s of
+the B93 beam's geometry; before 2026-12-22 the default ignored the geometry and was 1/0.383 times
+faster for this notched centre-loaded beam, so the README's earlier x0.25 is x0.65 of today's).
 Prints, per rate, the peak, the steps and the load at a few net mid-span deflections.  A
 numerical check of the loading rate: nothing here is fitted.
 
@@ -35,7 +37,7 @@ p = CpmParams(**kw)
 rec = load_record("data/records/hoover_b93")
 beam, dmm, end = record_beam(rec), particle_mm(rec), end_deflection_mm(rec)
 pk = fracture.pack_beam(beam, dmm, seed=a.seed)
-r0 = auto_rate_mm_per_s(p)
+r0 = auto_rate_mm_per_s(p, beam.span_mm, beam.load_span_mm, beam.depth_mm, beam.notch_depth_mm)
 out = dict(seed=a.seed, softening=p.softening, default_rate_mm_per_s=r0, runs={})
 for f in (float(x) for x in a.rates.split(",")):
     t0 = time.perf_counter()

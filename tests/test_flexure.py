@@ -203,3 +203,35 @@ def test_default_rate_scales_with_crack_strain_and_wave_speed():
     assert flexure.auto_rate_mm_per_s(CpmParams()) == pytest.approx(50.0)  # YADE's 0.05 m/s
     assert flexure.auto_rate_mm_per_s(CpmParams(eps0=5e-5)) == pytest.approx(25.0)
     assert flexure.auto_rate_mm_per_s(CpmParams(young=7.5e9)) == pytest.approx(25.0)  # c halves
+
+
+def _eb_strain_per_deflection(span, load_span, depth, notch=0.0):
+    """Textbook Euler-Bernoulli: bottom strain (at the net section) per mid-span deflection, P = 1."""
+    EI = 1.0
+    if load_span == 0:  # centre point load: M = PS/4, delta = PS^3/(48 EI)
+        M, delta = span / 4.0, span ** 3 / (48.0 * EI)
+    else:  # two loads P/2 at a = (S - Ls)/2: M = Pa/2, delta = (P/2) a (3S^2 - 4a^2)/(24 EI)
+        a = 0.5 * (span - load_span)
+        M, delta = a / 2.0, 0.5 * a * (3 * span ** 2 - 4 * a ** 2) / (24.0 * EI)
+    eps = M * (depth / 2.0) / EI * (depth / (depth - notch)) ** 2
+    return eps / delta
+
+
+def test_default_rate_keeps_every_beam_as_quasi_static_as_the_peer_beam():
+    p = CpmParams()
+    # the peer beam (third-point, no notch) and any third-point beam of another size: unchanged, exactly
+    assert flexure.auto_rate_mm_per_s(p, 450.0, 150.0, 105.0) == flexure.auto_rate_mm_per_s(p)
+    assert flexure.auto_rate_mm_per_s(p, 120.0, None, 30.0) == flexure.auto_rate_mm_per_s(p)
+    # against the textbook deflections: the time to crack onset, in units of the fundamental period
+    # T1 ~ S^2/(c D), stays the peer beam's: v * S^2 (eps/delta) / D the same for every beam
+    ref = flexure.auto_rate_mm_per_s(p) * 450.0 ** 2 * _eb_strain_per_deflection(450.0, 150.0, 105.0) / 105.0
+    for S, Ls, D, a in ((202.4, 0.0, 93.0, 27.9), (469.0, 0.0, 215.0, 65.0), (300.0, 0.0, 100.0, 0.0),
+                        (400.0, 200.0, 100.0, 0.0), (180.0, 0.0, 60.0, 20.0)):
+        v = flexure.auto_rate_mm_per_s(p, S, Ls, D, a)
+        assert v * S ** 2 * _eb_strain_per_deflection(S, Ls, D, a) / D == pytest.approx(ref, rel=1e-12)
+    # centre loading: 108/23 over 6; a notch at a/D = 0.3 multiplies that by (1 - 0.3)^2 = 0.49
+    assert flexure.rate_geometry_factor(300.0, 0.0, 100.0) == pytest.approx(108.0 / 23.0 / 6.0, rel=1e-12)
+    assert flexure.rate_geometry_factor(300.0, 0.0, 100.0, 30.0) == pytest.approx(108.0 / 23.0 / 6.0 * 0.49,
+                                                                                  rel=1e-12)
+    with pytest.raises(ValueError, match="depth_mm"):
+        flexure.auto_rate_mm_per_s(p, 300.0)

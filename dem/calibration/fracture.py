@@ -40,7 +40,8 @@ from dem.model.concrete import fracture_energy_N_per_m
 from dem.model.cpm import CpmParams
 
 __all__ = ["FractureError", "particle_diameter_mm", "mc2010_GF_N_per_m", "WOF_BEAM", "NotchedBeam",
-           "pack_beam", "three_point_config", "virtual_work_of_fracture", "record_work", "calibrate_softening",
+           "pack_beam", "three_point_config", "cracking_load_N", "virtual_work_of_fracture", "record_work",
+           "calibrate_softening",
            "SofteningResult", "softening_stage", "SOFTENING_STAGE"]
 
 
@@ -131,10 +132,23 @@ def three_point_config(beam: NotchedBeam, d_mm: float, max_deflection_mm: float,
     return flexure.FlexureConfig(**kw)
 
 
+def cracking_load_N(beam: NotchedBeam, ft_Pa: float) -> float:
+    """Elastic cracking load of ``beam``'s net section, N: the load at which the bending stress on
+    the ligament (D − a) reaches ``ft_Pa`` — centre loading P = (2/3)·ft·b·(D − a)²/S, two loads
+    at a' = (S − L)/2 from the supports P = (1/3)·ft·b·(D − a)²/a'."""
+    h = (beam.depth_mm - beam.notch_depth_mm) * 1e-3
+    arm = 0.5 * (beam.span_mm - beam.load_span_mm) * 1e-3  # M = P·arm/2
+    return 2.0 * ft_Pa * beam.width_mm * 1e-3 * h * h / (6.0 * arm)
+
+
 def run_beam(params: CpmParams, beam: NotchedBeam, d_mm: float, max_deflection_mm: float, seed: int = 1,
              packing=None, threads=None, **over) -> flexure.FlexureResult:
-    """One three-point run of ``beam`` (packed here unless ``packing`` is given)."""
+    """One three-point run of ``beam`` (packed here unless ``packing`` is given).  The run may stop
+    after a load drop only past a fifth of the beam's elastic cracking load at the bond strength
+    (:func:`cracking_load_N`): a slowly loaded coarse beam can show an early peak of a few newtons
+    while the rollers seat on its rough faces, which is no failure."""
     pk = pack_beam(beam, d_mm, seed) if packing is None else packing
+    over.setdefault("min_peak_N", 0.2 * cracking_load_N(beam, params.young * params.eps0))
     cfg = three_point_config(beam, d_mm, max_deflection_mm, threads=threads, **over)
     lo, hi = pk.shape.bounds()
     return flexure.run_flexure(pk.positions, pk.radii, params, cfg, box=(lo, hi), progress=False)

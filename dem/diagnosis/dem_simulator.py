@@ -368,7 +368,7 @@ class DemSimulator:
         from dem.experiments.flexure import FlexureConfig, auto_rate_mm_per_s
 
         dn = 30.0 if inp.nose_diameter_m is None else inp.nose_diameter_m * 1e3
-        rate = auto_rate_mm_per_s(params)
+        rate = auto_rate_mm_per_s(params, inp.span_m * 1e3, inp.load_span_m * 1e3, inp.depth_m * 1e3)
         xmax = 1.0 if not inp.max_crosshead_m else max(0.05, 1.1 * inp.max_crosshead_m * 1e3)
         # the run may stop after a load drop only past a fifth of the elastic cracking load
         # P = 4·ft·I/(a·d) (M = P·a/2 at σ = ft): an early peak of contact chatter under a nose

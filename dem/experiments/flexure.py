@@ -16,8 +16,8 @@ Setup (SI inside, mm at the edges):
   of the top / bottom layer in a zone of width ``glued_zone_mm`` at each load / support line
   move together vertically, free horizontally and in rotation (:class:`dem.model.boundary.PrescribedGroup`);
 * the crosshead speed ramps linearly from 0 over ``ramp_ms`` (as the YADE script) and then stays
-  at ``rate_mm_per_s`` (default: :func:`auto_rate_mm_per_s`, 50 mm/s for YADE's peer material)
-  times ``rate_factor`` (default 1);
+  at ``rate_mm_per_s`` (default: :func:`auto_rate_mm_per_s`, 50 mm/s for YADE's peer material
+  and beam, slower for a centre-loaded or notched beam) times ``rate_factor`` (default 1);
 * ``dim = "2d"``: one layer of spheres moving in the x-z plane (y translation and x, z rotations
   blocked), the seed paper's kind of model;
 * ``gravity = True`` adds self-weight (g along −z).
@@ -85,7 +85,7 @@ class FlexureConfig:
     contact_stiffness_factor: float = 1.0  # kn = factor · π · young · r (a bond of length r)
     support_spin: str = "pin-roller"  # "pin-roller" | "free" (both roll) | "locked" (both restrained)
     glued_zone_mm: float = 20.0
-    rate_mm_per_s: float | None = None  # crosshead speed; None: auto_rate_mm_per_s(material)
+    rate_mm_per_s: float | None = None  # crosshead speed; None: auto_rate_mm_per_s(material, geometry)
     rate_factor: float = 1.0  # multiplies the crosshead speed (a rate-convergence check: 0.5, 0.25, ...)
     ramp_ms: float = 2.0
     damping: float = 0.2
@@ -167,15 +167,55 @@ class FlexureConfig:
 REFERENCE_RATE_MM_PER_S = 50.0
 
 
-def auto_rate_mm_per_s(params: CpmParams) -> float:
+def _onset_strain_per_deflection(span: float, load_span: float, depth: float, notch: float) -> float:
+    """S²·ε/δ / D of an elastic Euler–Bernoulli beam: the tension-face strain ε (at the notch tip's
+    net section, D − a, where there is a notch) per mid-span deflection δ, times S²/D.  Two equal
+    loads a' = (S − L)/2 from the supports: δ = F a' (3S² − 4a'²)/(24 E I) and ε = F a' (D/2)/(E I),
+    so S² ε/(δ D) = 12/(3 − 4 (a'/S)²) — 6 for centre loading, 108/23 for third-point loading —
+    and the net section multiplies ε by (D/(D − a))²."""
+    alpha = (span - load_span) / (2.0 * span)
+    return 12.0 / (3.0 - 4.0 * alpha * alpha) * (depth / (depth - notch)) ** 2
+
+
+#: the YADE peer run's test: third-point loading of an unnotched beam
+_REFERENCE_ONSET = 12.0 / (3.0 - 4.0 / 9.0)
+
+
+def rate_geometry_factor(span_mm: float, load_span_mm: float | None, depth_mm: float,
+                         notch_depth_mm: float = 0.0) -> float:
+    """How much slower than the third-point peer beam a test must be loaded to stay as quasi-static.
+
+    The loading time to crack onset, t = ε0 / (ε/δ · v), is kept the same multiple of the beam's
+    fundamental bending period T1 = (2/π) S² √(ρA/(EI)) = (2√12/π) S²/(c D) as in the YADE peer
+    run (third-point, no notch, the reference of :func:`auto_rate_mm_per_s`).  With
+    ε/δ = (D/S²)·:func:`_onset_strain_per_deflection`, T1/t ∝ v·S²(ε/δ)/(c D ε0): the span and
+    depth cancel for an unnotched beam and the speed scales with 1/(S²ε/(δD)) — 0.78 for centre
+    loading — and a notch, which concentrates the strain on its ligament, slows it by
+    ((D − a)/D)² more (a/D = 0.3: 0.49).  Exactly 1 for third-point loading without a notch (the
+    seed's and the YADE peer's beam; their runs are unchanged)."""
+    ls = span_mm / 3.0 if load_span_mm is None else float(load_span_mm)
+    f = _REFERENCE_ONSET / _onset_strain_per_deflection(float(span_mm), ls, float(depth_mm), float(notch_depth_mm))
+    return 1.0 if abs(f - 1.0) < 1e-9 else f
+
+
+def auto_rate_mm_per_s(params: CpmParams, span_mm: float | None = None, load_span_mm: float | None = None,
+                       depth_mm: float | None = None, notch_depth_mm: float = 0.0) -> float:
     """Default crosshead speed: 50 mm/s (the YADE peer script's) for the peer material, scaled by
     ε0·sqrt(E/ρ) — the strain at crack onset times the wave speed — so that a material that cracks
     at a smaller strain, or carries waves more slowly, is loaded proportionally slower and the test
     stays as quasi-static (same kinetic/elastic energy ratio) as the peer run.  The virtual
-    material tests scale their rates the same way."""
+    material tests scale their rates the same way.  Given the test's span, load span (None: a
+    third of the span), depth and notch depth [mm], also times :func:`rate_geometry_factor`, so a
+    centre-loaded or notched beam is as quasi-static as the third-point peer beam: the notched
+    Hoover B93 beam's peak fell 3.5 % when its speed was halved, the seed's four-point beam's 2 %."""
     c = math.sqrt(params.young / params.density)
     c_ref = math.sqrt(30e9 / 2500.0)
-    return REFERENCE_RATE_MM_PER_S * (params.eps0 / 1e-4) * (c / c_ref)
+    v = REFERENCE_RATE_MM_PER_S * (params.eps0 / 1e-4) * (c / c_ref)
+    if span_mm is None:
+        return v
+    if depth_mm is None:
+        raise ValueError("auto_rate_mm_per_s: depth_mm is needed with span_mm")
+    return v * rate_geometry_factor(span_mm, load_span_mm, depth_mm, notch_depth_mm)
 
 
 def config_from_dict(d: dict | None) -> FlexureConfig:
@@ -376,7 +416,8 @@ def _setup(positions, radii, params, cfg, box) -> _Run:
         sim.blocked[:] |= np.int8(2 | 8 | 32)  # y, rx, rz
     x_sup = np.array([xm - span / 2, xm + span / 2])
     x_nose = np.array([xm]) if ls == 0 else np.array([xm - ls / 2, xm + ls / 2])
-    rate = (auto_rate_mm_per_s(params) if cfg.rate_mm_per_s is None else float(cfg.rate_mm_per_s)) * cfg.rate_factor
+    rate = (auto_rate_mm_per_s(params, span * 1e3, ls * 1e3, D * 1e3, notch * 1e3) if cfg.rate_mm_per_s is None
+            else float(cfg.rate_mm_per_s)) * cfg.rate_factor
     tr, vr = ramp(rate * 1e-3, cfg.ramp_ms * 1e-3)
     bearings = dict(x_support_m=(x_sup - xm).tolist(), x_load_m=(x_nose - xm).tolist(), loading=cfg.loading,
                     rate_mm_per_s=rate)

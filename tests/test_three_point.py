@@ -299,10 +299,19 @@ def test_predict_softening_law_and_rate_factor_reach_the_beam(tmp_path):
     assert not np.allclose(ce[:n, 1], cb[:n, 1], rtol=1e-3)
     with pytest.raises(PredictError, match="softening_law"):
         predict(r, cal, seeds=(1,), threads=1, calibrate=False, softening_law="bilinear")
+    # the default speed is the notched centre-loaded beam's own (flexure.auto_rate_mm_per_s of its geometry)
+    p_run = CpmParams(**out["exponential"]["cpm_params"])
+    assert out["exponential"]["rate_mm_per_s"][0] == flexure.auto_rate_mm_per_s(p_run, 75.0, 0.0, 30.0, 10.0)
     # rate_factor: the run's own crosshead speed (its bearings) is halved, and the response changes
     half = predict(r, cal, seeds=(1,), threads=1, calibrate=False, rate_factor=0.5)
     assert half["rate_mm_per_s"][0] == 0.5 * out["exponential"]["rate_mm_per_s"][0]
     assert half["peak_load_N"] != out["exponential"]["peak_load_N"]
+    # the rate check runs the first seed's beam at half the speed: the rate_factor=0.5 run, bit for bit
+    rc = predict(r, cal, seeds=(1,), threads=1, calibrate=False, check_rate=True)["rate_check"]
+    assert rc["peak_load_N"] == out["exponential"]["peak_load_N"] and rc["half_speed_peak_load_N"] == half["peak_load_N"]
+    assert rc["half_rate_mm_per_s"] == half["rate_mm_per_s"][0]
+    assert rc["peak_change_percent"] == pytest.approx(100 * (half["peak_load_N"] / rc["peak_load_N"] - 1))
+    assert rc["converged"] == (abs(rc["peak_change_percent"]) <= 2.0) and rc["tol_percent"] == 2.0
     with pytest.raises(PredictError, match="rate_factor"):
         predict(r, cal, seeds=(1,), threads=1, calibrate=False, rate_factor=0.0)
     with pytest.raises(flexure.FlexureError, match="rate_factor"):
@@ -381,6 +390,12 @@ def test_report_overlays_a_record_and_its_prediction(tmp_path):
     assert "NOT converged (+6.1 % at 4 mm, tol 3 %)" in sec
     assert "Sphere-size check of nb1" in sec and "+1.3 %" in sec and "1.7 %" in sec and "5900" in sec
     assert "no: crack off the notch" in sec  # a level with a run that did not fail by the notch crack
+    assert "loading-rate check" in sec and "quasi-static (" not in sec  # the rate check: not run, said so
+    pred["rate_check"] = dict(peak_change_percent=-3.46, half_rate_mm_per_s=4.37, tol_percent=2.0, converged=False)
+    jf.write_text(json.dumps(pred))
+    html = report.build_report(tmp_path / "rr.html", experiments_csv="data/seed/flexure_tests.csv",
+                               record_predictions=[jf]).read_text()
+    assert "NOT quasi-static (-3.5 % at half speed, 4.37 mm/s, tol 2 %)" in html
     # without predictions the section says why
     out = report.build_report(tmp_path / "r2.html", experiments_csv="data/seed/flexure_tests.csv")
     assert "No record predictions in this run" in out.read_text()

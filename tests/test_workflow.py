@@ -36,6 +36,7 @@ def snakemake(workdir, *args, check=True):
         ("predict:\n  tensile_target: flexural\n", "tensile_target"),
         ("predict:\n  softening_law: bilinear\n", "softening_law"),
         ("predict:\n  rate_factor: 0\n", "rate_factor"),
+        ("predict:\n  rate_check: often\n", "rate_check"),
     ],
 )
 def test_bad_config_stops_before_any_rule_and_names_the_key(tmp_path, bad, key):

@@ -46,7 +46,8 @@ from dem.model.cpm import SOFTENING_LAWS, CpmParams
 __all__ = ["PredictError", "material_targets", "material_params", "record_beam", "simulate_record",
            "direct_tension_target", "direct_tension_Pa", "match_direct_tension", "scale_to_direct_tension",
            "TENSILE_TARGETS",
-           "calibrate_for", "predict", "convergence", "convergence_verdict", "REFINE_RATIO", "CONVERGENCE_TOL"]
+           "calibrate_for", "predict", "rate_check", "RATE_TOL", "convergence", "convergence_verdict", "REFINE_RATIO",
+           "CONVERGENCE_TOL"]
 
 
 class PredictError(ValueError):
@@ -275,9 +276,41 @@ def calibrate_for(rec: Record, params: CpmParams, d_mm: float, calibrate_on=(), 
     return res.params, info
 
 
+#: the loading rate is taken as quasi-static when halving the crosshead speed moves the record's beam's
+#: peak by at most this fraction (a numerical tolerance of this project, stated before it was run on a
+#: record; the seed's four-point beam moves 2.0 % on its first halving, the notched B93 beam 3.5 % at
+#: the speed that ignored its geometry)
+RATE_TOL = 0.02
+
+
+def rate_check(rec: Record, params: CpmParams, d_mm: float, run, seed: int, rate_factor: float,
+               threads=None, log=None, tol: float = RATE_TOL) -> dict:
+    """The loading-rate check of a prediction: the record's beam of packing ``seed`` run again with
+    the same parameters at half the speed of ``run`` (its FlexureResult at ``rate_factor``).
+    Converged when the peak moves by at most ``tol``.  The softening is not calibrated again at
+    half speed: the check is of the record's beam, not of the work-of-fracture calibration."""
+    if not (0.0 < tol < 1.0):
+        raise PredictError(f"rate check tolerance must be in (0, 1), got {tol!r}")
+    half = simulate_record(rec, params, d_mm, (seed,), threads=threads, log=log, rate_factor=0.5 * rate_factor)[0]
+    ch = half.peak_load_N / run.peak_load_N - 1.0
+    grid_end = end_deflection_mm(rec) * 1e-3
+    g1, m1 = _mean_curve([run], grid_end)
+    g2, m2 = _mean_curve([half], grid_end)
+    ok1, ok2 = np.isfinite(m1), np.isfinite(m2)
+    return dict(seed=int(seed), rate_factor=rate_factor, half_rate_factor=0.5 * rate_factor,
+                rate_mm_per_s=run.bearings["rate_mm_per_s"], half_rate_mm_per_s=half.bearings["rate_mm_per_s"],
+                peak_load_N=run.peak_load_N, half_speed_peak_load_N=half.peak_load_N,
+                peak_change_percent=100.0 * ch,
+                load_at_0p1mm_N=float(analysis.load_at(g1[ok1], m1[ok1], 1e-4)),
+                half_speed_load_at_0p1mm_N=float(analysis.load_at(g2[ok2], m2[ok2], 1e-4)),
+                half_speed_steps=half.steps, half_speed_failure_mode=half.validity.mode,
+                tol_percent=100.0 * tol, converged=bool(abs(ch) <= tol),
+                criterion=f"|peak(half speed) / peak - 1| <= {100.0 * tol:g} % (seed {seed}, same parameters)")
+
+
 def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_override_mm=None,
             calibrate: bool = True, tensile: str = "split", softening_law: str = "exponential",
-            rate_factor: float = 1.0, log=None) -> dict:
+            rate_factor: float = 1.0, check_rate: bool = False, log=None) -> dict:
     """Predict ``rec`` (see the module doc).  ``tensile``: "split" (default) — the calibration's
     splitting strength as scaled; "direct" — the model's direct tension at the record's sphere size
     is then made to meet the record's axial tensile strength (:func:`match_direct_tension`).
@@ -286,7 +319,8 @@ def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=No
     direct tension and fracture-energy calibrations, which then run with it.  ``rate_factor``:
     every beam (the work-of-fracture test, the ``calibrate_on`` records', the record's) at that
     times the default crosshead speed (:func:`dem.experiments.flexure.auto_rate_mm_per_s`).
-    Returns the JSON-ready result dict."""
+    ``check_rate``: add a ``rate_check`` block (:func:`rate_check`, the first seed's beam at half
+    the speed).  Returns the JSON-ready result dict."""
     if not (isinstance(rate_factor, (int, float)) and math.isfinite(rate_factor) and rate_factor > 0):
         raise PredictError(f"rate_factor: must be a number > 0, got {rate_factor!r}")
     if tensile not in TENSILE_TARGETS:
@@ -347,6 +381,8 @@ def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=No
             out["record_work_J"] = fracture.record_work(c.deflection_mm, c.load_N, end_mm)
             out["work_error_percent"] = 100.0 * (out["work_J"] / out["record_work_J"] - 1.0)
             out["load_at_0p1mm_error_percent"] = 100.0 * (out["load_at_0p1mm_N"] / out["record_load_at_0p1mm_N"] - 1.0)
+    if check_rate:
+        out["rate_check"] = rate_check(rec, params, d_mm, runs[0], seeds[0], rate_factor, threads=threads, log=log)
     out["wall_s"] = time.perf_counter() - t0
     return out
 
@@ -395,12 +431,14 @@ def convergence_verdict(levels: list[dict], tol: float = CONVERGENCE_TOL) -> dic
 
 def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_mm_0=None,
                 levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, tensile: str = "split",
-                softening_law: str = "exponential", rate_factor: float = 1.0, log=None) -> dict:
+                softening_law: str = "exponential", rate_factor: float = 1.0, check_rate: bool = False,
+                log=None) -> dict:
     """:func:`predict` at the material's sphere size and at ``levels − 1`` finer ones (each
     :data:`REFINE_RATIO` smaller, the softening calibrated again to the same target at each), and
     the verdict of :func:`convergence_verdict`.  The sphere size stays the material's: the result
     is the prediction at that size with a ``convergence`` block that says whether the finer sizes
-    agree with it.  Uses nothing of the record's curve to decide."""
+    agree with it (and its ``rate_check`` with ``check_rate``).  Uses nothing of the record's curve
+    to decide."""
     if not (isinstance(levels, int) and levels >= 2):
         raise PredictError(f"--convergence: needs at least 2 levels, got {levels!r}")
     d0 = particle_mm(rec, particle_mm_0)
@@ -410,7 +448,8 @@ def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), thread
         if log:
             log(f"{rec.id}: convergence level {k + 1}/{levels}, spheres of {d:.3g} mm")
         runs.append(predict(rec, cal, calibrate_on, seeds, threads, particle_override_mm=d, calibrate=calibrate,
-                            tensile=tensile, softening_law=softening_law, rate_factor=rate_factor, log=log))
+                            tensile=tensile, softening_law=softening_law, rate_factor=rate_factor,
+                            check_rate=check_rate and k == 0, log=log))
     keep = ("particle_diameter_mm", "peak_load_N", "peak_load_sd_N", "peak_loads_N", "load_at_0p1mm_N", "work_J",
             "rel_ductility", "peak_error_percent", "load_at_0p1mm_error_percent", "work_error_percent", "rmse_N",
             "wall_s")

@@ -38,6 +38,9 @@ def register(sub) -> None:
     p.add_argument("--rate-factor", type=float, default=1.0, metavar="F",
                    help="every beam's crosshead at F times the default speed (auto_rate_mm_per_s; default 1): "
                         "a loading-rate convergence check, e.g. 0.5 and 0.25")
+    p.add_argument("--rate-check", action="store_true",
+                   help="also run the first seed's beam at half the speed with the same parameters and say "
+                        "whether the peak moved by at most 2 %% (quasi-static)")
     p.add_argument("--threads", type=int, default=None, help="numba threads")
     p.add_argument("--out", default=None, metavar="JSON", help="also write the result here (atomic)")
     p.add_argument("--json", action="store_true", help="machine-readable result")
@@ -67,9 +70,10 @@ def _run(args) -> int:
                   softening_law=args.softening_law, rate_factor=args.rate_factor,
                   log=lambda m: print(m, file=sys.stderr))
         if args.convergence:
-            out = convergence(rec, cal, particle_mm_0=args.particle_mm, levels=args.convergence, **kw)
+            out = convergence(rec, cal, particle_mm_0=args.particle_mm, levels=args.convergence,
+                              check_rate=args.rate_check, **kw)
         else:
-            out = predict(rec, cal, particle_override_mm=args.particle_mm, **kw)
+            out = predict(rec, cal, particle_override_mm=args.particle_mm, check_rate=args.rate_check, **kw)
     except (ValueError, stageio.StageFileError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -107,5 +111,11 @@ def _run(args) -> int:
             se = c["peak_change_se_percent"]
             print(f"  {c['from_mm']:.3g} -> {c['to_mm']:.3g} mm: peak {c['peak_load_change_percent']:+.1f} %"
                   + (f" (s.e. {se:.1f} %)" if se is not None else " (one seed: no s.e.)"))
+    if "rate_check" in out:
+        rc = out["rate_check"]
+        print(f"loading-rate check   {'quasi-static' if rc['converged'] else 'NOT quasi-static'}: seed {rc['seed']} at "
+              f"{rc['half_rate_mm_per_s']:.3g} mm/s peak {rc['half_speed_peak_load_N']:.1f} N against "
+              f"{rc['peak_load_N']:.1f} N at {rc['rate_mm_per_s']:.3g} mm/s ({rc['peak_change_percent']:+.2f} %, "
+              f"tolerance {rc['tol_percent']:g} %)")
     print(f"wall                 {out['wall_s']:10.1f} s")
     return 0

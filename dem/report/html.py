@@ -749,18 +749,22 @@ def _section_record_predictions(files: list[Path]) -> str:
                      pct("load_at_0p1mm_error_percent"), pct("work_error_percent"),
                      _n(d.get("rmse_N"), 0), _n(d.get("nominal_strength_MPa"), 3),
                      _n(d.get("work_of_fracture_N_per_m"), 1), _g(d.get("rel_ductility"), 4),
-                     _g(d.get("particle_diameter_mm"), 3), _size_check(d.get("convergence"))])
+                     _g(d.get("particle_diameter_mm"), 3), _size_check(d.get("convergence")),
+                     _rate_check(d.get("rate_check"))])
         if d.get("convergence"):
             conv.append(_convergence_table(d))
     head = ["record", "peak DEM N (mean ± s.d.)", "seeds", "peak record N", "peak error", "load at 0.1 mm error",
             "work error", "RMSE N", "σN DEM MPa", "work of fracture DEM N/m", "relDuctility", "sphere mm",
-            "sphere-size check"]
+            "sphere-size check", "loading-rate check"]
     note = ('<p class="note">The specimen and test of each record.yaml, material from its material block, the '
             'softening calibrated to its G_F (dem.calibration.predict); the work of fracture is the DEM curve\'s '
             'to the record\'s last deflection over the ligament.  The sphere-size check (predict.convergence_levels, '
             'dem predict --convergence N) runs the same prediction with spheres 1.25 times finer, the softening '
             'calibrated again each time, and calls the peak converged when the finest step changes it by at most '
-            'the stated tolerance; "not run" means the figures above have not been checked for it.</p>')
+            'the stated tolerance; "not run" means the figures above have not been checked for it.  The '
+            'loading-rate check (predict.rate_check, dem predict --rate-check) runs the first seed\'s beam again '
+            'at half the crosshead speed with the same parameters and calls the run quasi-static when the peak '
+            'moves by at most the stated tolerance.</p>')
     return "".join(html) + _table(head, rows) + "".join(conv) + note
 
 
@@ -771,6 +775,15 @@ def _size_check(cv) -> str:
     c = cv["changes"][-1]
     word = "converged" if cv["converged"] else "NOT converged"
     return f"{word} ({c['peak_load_change_percent']:+.1f} % at {_g(c['to_mm'], 3)} mm, tol {_g(cv['tol_percent'], 3)} %)"
+
+
+def _rate_check(rc) -> str:
+    """The loading-rate check's one-cell verdict."""
+    if not rc:
+        return "not run"
+    word = "quasi-static" if rc["converged"] else "NOT quasi-static"
+    return (f"{word} ({rc['peak_change_percent']:+.1f} % at half speed, {_g(rc['half_rate_mm_per_s'], 3)} mm/s, "
+            f"tol {_g(rc['tol_percent'], 3)} %)")
 
 
 def _convergence_table(d) -> str:

@@ -14,6 +14,7 @@
 #     tensile_target: split   # direct: the direct tension at the record's sphere size also meets its axial ft (--tensile-target)
 #     softening_law: exponential  # mc2010: the bonds soften on fib MC2010's bilinear curve (--softening-law)
 #     rate_factor: 1.0        # every beam's crosshead at this times the default speed (--rate-factor)
+#     rate_check: false       # the first seed's beam again at half the speed: quasi-static within 2 %? (--rate-check)
 #     convergence_levels: 0   # sphere-size check (--convergence N): N - 1 finer sizes, 1.25x each; 0: off
 
 PREDICT = config.get("predict", {}) or {}
@@ -66,6 +67,7 @@ rule predict:
         tensile=PREDICT.get("tensile_target", "split"),
         softening_law=PREDICT.get("softening_law", "exponential"),
         rate_factor=float(PREDICT.get("rate_factor", 1.0)),
+        rate_check=bool(PREDICT.get("rate_check", False)),
         convergence_levels=int(PREDICT.get("convergence_levels", 0)),
     threads: threads_of("predict")
     # the longest single job (GF calibration + the record's beam): started as soon as its

@@ -164,6 +164,7 @@ properties:
       tensile_target: {type: string, enum: [split, direct], default: split, description: "split: the calibration's splitting strength as scaled; direct: the model's direct tension test at the record's sphere size also meets the record's axial tensile strength (ft_MPa, else MC2010 alpha_sp x ft_split, else MC2010 fctm(fc)) (as dem predict --tensile-target)"}
       softening_law: {type: string, enum: [exponential, mc2010], default: exponential, description: "the bonds' tensile softening: exponential (YADE's CPM) or mc2010 (fib MC2010's bilinear stress-crack opening law, eqs. 5.1-31/32, the same fracture energy for the same rel_ductility) (as dem predict --softening-law)"}
       rate_factor: {type: number, exclusiveMinimum: 0, default: 1.0, description: "every beam's crosshead (the work-of-fracture test's and the record's) at this times the default speed, auto_rate_mm_per_s (as dem predict --rate-factor)"}
+      rate_check: {type: boolean, default: false, description: "also run the first seed's beam at half the speed with the same parameters and record whether the peak moved by at most 2 % (quasi-static); the report shows it (as dem predict --rate-check)"}
       convergence_levels: {type: integer, minimum: 0, not: {const: 1}, default: 0, description: "sphere-size check: also run N - 1 sizes each 1.25 times finer and say whether the peak converged (as dem predict --convergence N; 0: off; each level costs about twice the one before)"}
   flexure:
     description: >-

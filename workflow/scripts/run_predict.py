@@ -1,5 +1,5 @@
 """Snakemake wrapper: predict one test record — what ``python -m dem predict RECORD
-[--calibrate-on ...] --seeds N [--particle-mm D] [--no-softening] [--tensile-target T] [--softening-law L] [--rate-factor F] [--convergence N] --out JSON`` does (science in dem.calibration.predict)."""
+[--calibrate-on ...] --seeds N [--particle-mm D] [--no-softening] [--tensile-target T] [--softening-law L] [--rate-factor F] [--rate-check] [--convergence N] --out JSON`` does (science in dem.calibration.predict)."""
 import json
 import sys
 
@@ -22,9 +22,10 @@ try:
     kw = dict(calibrate_on=on, seeds=tuple(range(1, int(p.seeds) + 1)), threads=sm.threads, calibrate=p.softening,
               tensile=p.tensile, softening_law=p.softening_law, rate_factor=float(p.rate_factor), log=log.info)
     if p.convergence_levels:
-        out = convergence(rec, cal, particle_mm_0=p.particle_mm, levels=int(p.convergence_levels), **kw)
+        out = convergence(rec, cal, particle_mm_0=p.particle_mm, levels=int(p.convergence_levels),
+                          check_rate=bool(p.rate_check), **kw)
     else:
-        out = predict(rec, cal, particle_override_mm=p.particle_mm, **kw)
+        out = predict(rec, cal, particle_override_mm=p.particle_mm, check_rate=bool(p.rate_check), **kw)
 except ValueError as exc:  # RecordError and bad settings: one line, nothing written
     log.error("prediction of %s failed: %s", p.record_dir, exc)
     sys.exit(2)

@@ -257,7 +257,8 @@ def test_convergence_runs_finer_spheres_and_keeps_the_stated_size_as_the_result(
     p = CpmParams()
     t = Targets(E=34.4e9, nu=0.2, fc=55.6e6, ft_split=4.0e6)
     cal = {"params": p, "targets": t, "achieved": None, "slopes": None}
-    out = convergence(r, cal, seeds=(1,), threads=1, levels=2, calibrate=False)
+    out = convergence(r, cal, seeds=(1,), threads=1, levels=2, calibrate=False, tensile="split",
+                      softening_law="exponential")
     cv = out["convergence"]
     sizes = [lv["particle_diameter_mm"] for lv in cv["levels"]]
     assert sizes == pytest.approx([6.0, 6.0 / REFINE_RATIO])  # half the 12 mm aggregate, then 1.25x finer
@@ -289,7 +290,7 @@ def test_predict_softening_law_and_rate_factor_reach_the_beam(tmp_path):
     r = rec.load_record(folder)
     cal = {"params": CpmParams(), "targets": Targets(E=34.4e9, nu=0.2, fc=55.6e6, ft_split=4.0e6),
            "achieved": None, "slopes": None}
-    out = {law: predict(r, cal, seeds=(1,), threads=1, calibrate=False, softening_law=law)
+    out = {law: predict(r, cal, seeds=(1,), threads=1, calibrate=False, tensile="split", softening_law=law)
            for law in ("exponential", "mc2010")}
     assert out["mc2010"]["cpm_params"]["softening"] == "mc2010" and out["mc2010"]["material"]["softening_law"] == "mc2010"
     assert out["exponential"]["cpm_params"]["softening"] == "exponential"
@@ -303,11 +304,12 @@ def test_predict_softening_law_and_rate_factor_reach_the_beam(tmp_path):
     p_run = CpmParams(**out["exponential"]["cpm_params"])
     assert out["exponential"]["rate_mm_per_s"][0] == flexure.auto_rate_mm_per_s(p_run, 75.0, 0.0, 30.0, 10.0)
     # rate_factor: the run's own crosshead speed (its bearings) is halved, and the response changes
-    half = predict(r, cal, seeds=(1,), threads=1, calibrate=False, rate_factor=0.5)
+    split_exp = dict(tensile="split", softening_law="exponential")
+    half = predict(r, cal, seeds=(1,), threads=1, calibrate=False, rate_factor=0.5, **split_exp)
     assert half["rate_mm_per_s"][0] == 0.5 * out["exponential"]["rate_mm_per_s"][0]
     assert half["peak_load_N"] != out["exponential"]["peak_load_N"]
     # the rate check runs the first seed's beam at half the speed: the rate_factor=0.5 run, bit for bit
-    rc = predict(r, cal, seeds=(1,), threads=1, calibrate=False, check_rate=True)["rate_check"]
+    rc = predict(r, cal, seeds=(1,), threads=1, calibrate=False, check_rate=True, **split_exp)["rate_check"]
     assert rc["peak_load_N"] == out["exponential"]["peak_load_N"] and rc["half_speed_peak_load_N"] == half["peak_load_N"]
     assert rc["half_rate_mm_per_s"] == half["rate_mm_per_s"][0]
     assert rc["peak_change_percent"] == pytest.approx(100 * (half["peak_load_N"] / rc["peak_load_N"] - 1))
@@ -436,3 +438,23 @@ def test_softening_stage_writes_the_calibration_with_its_softening_and_its_targe
     with pytest.raises(fracture.FractureError, match="d_mm"):
         fracture.softening_stage(cal, tmp_path / "bad.h5", d_mm=0.0)
     assert not (tmp_path / "bad.h5").exists()
+
+
+def test_predict_defaults_agree_across_the_library_the_command_line_and_the_workflow():
+    """The direct tension target and MC2010's bilinear softening are the defaults of
+    dem.calibration.predict.predict, of ``python -m dem predict`` and of the workflow's schema alike."""
+    import argparse
+    import inspect
+
+    from dem.calibration.predict import predict
+    from dem.cli import predict as cli
+
+    sig = inspect.signature(predict).parameters
+    sub = argparse.ArgumentParser().add_subparsers()
+    cli.register(sub)
+    args = sub.choices["predict"].parse_args(["some/record"])
+    schema = yaml.safe_load(open("workflow/schemas/config.schema.yaml"))["properties"]["predict"]["properties"]
+    for lib, arg, key in (("tensile", "tensile_target", "tensile_target"),
+                          ("softening_law", "softening_law", "softening_law")):
+        assert sig[lib].default == getattr(args, arg) == schema[key]["default"]
+    assert (sig["tensile"].default, sig["softening_law"].default) == ("direct", "mc2010")

@@ -6,14 +6,14 @@ and targets) carried to the record's stated values by the scaling laws of
 :func:`dem.calibration.material.scale_params` (``ratio="keep"``: E and ft,split exact, fc follows
 ft,split at the calibration's fc/ft,split).  ft,split: the record's ``ft_split_MPa``, else its
 ``ft_MPa`` (fib MC2010 eq. 5.1-8, α_sp = 1), else fib MC2010's fctm from ``fc_MPa`` (eq. 5.1-3).
-With ``tensile="direct"`` (``--tensile-target direct``; the default is ``"split"``), the tensile
-strength a beam cracks at is then set too: the model's direct tension test at the record's sphere
+With ``tensile="direct"`` (the default since 2026-12-22; ``"split"`` keeps the scaled splitting
+strength alone, ``--tensile-target split``), the tensile strength a beam cracks at is then set too: the model's direct tension test at the record's sphere
 size is made to meet the record's axial tensile strength (:func:`match_direct_tension`; ft_MPa,
 else α_sp·ft_split, else MC2010's fctm), because the model's ratio of direct to splitting strength
 is its own (0.83 measured with the pipeline's calibration at 5 and at 10 mm) and not concrete's
-(α_sp = 1.0 in MC2010).  With ``softening_law="mc2010"`` (``--softening-law mc2010``) the bonds
-soften along fib MC2010's bilinear curve instead of YADE's exponential (:mod:`dem.model.cpm`),
-from the start of the chain: the direct tension test and the fracture-energy calibration run
+(α_sp = 1.0 in MC2010).  With ``softening_law="mc2010"`` (the default since 2026-12-22;
+``--softening-law exponential`` is YADE's law) the bonds soften along fib MC2010's bilinear curve
+instead of YADE's exponential (:mod:`dem.model.cpm`), from the start of the chain: the direct tension test and the fracture-energy calibration run
 with it.  The CPM's own fracture energy is not a material input: the softening
 (``rel_ductility``) is calibrated (:mod:`dem.calibration.fracture`) to the record's ``GF_N_per_m``, else fib MC2010's
 73·fcm^0.18 (eq. 5.1-9), by the virtual work-of-fracture test, or, with ``calibrate_on``, to the
@@ -21,8 +21,15 @@ work under those records' own curves.  The sphere size is the material's
 (:func:`dem.calibration.fracture.particle_diameter_mm` of ``max_aggregate_mm``), the same for
 every specimen.
 
+Why those defaults: at a quasi-static speed the Hoover B93 beam (the one real curve here) comes
+out 9.7 % weak with the splitting strength and the exponential law (the model's direct tension is
+0.82 of the fctm it was given as a splitting strength), 4.1 % weak with the direct target but 25 %
+low at 0.1 mm deflection with the exponential law (too brittle a tail at G_F met), and −0.8 %,
+−5.1 % at 0.1 mm, −1.3 % in work with both (README, "The default speed now follows the
+geometry").  They were chosen on B93; the D = 215 mm beam of the same batch is the blind test.
+
 The simulation is displacement-driven (the rollers' crosshead at the auto rate of
-:func:`dem.experiments.flexure.auto_rate_mm_per_s`), whatever channel the lab's closed loop
+:func:`dem.experiments.flexure.auto_rate_mm_per_s` for the test's geometry), whatever channel the lab's closed loop
 followed; the deflection is the net mid-span deflection (yoke at mid-depth, relative to the
 supports).  No self weight (gravity off): the work of fracture has m·g·δ0 = 0.
 
@@ -309,13 +316,13 @@ def rate_check(rec: Record, params: CpmParams, d_mm: float, run, seed: int, rate
 
 
 def predict(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_override_mm=None,
-            calibrate: bool = True, tensile: str = "split", softening_law: str = "exponential",
+            calibrate: bool = True, tensile: str = "direct", softening_law: str = "mc2010",
             rate_factor: float = 1.0, check_rate: bool = False, log=None) -> dict:
-    """Predict ``rec`` (see the module doc).  ``tensile``: "split" (default) — the calibration's
-    splitting strength as scaled; "direct" — the model's direct tension at the record's sphere size
-    is then made to meet the record's axial tensile strength (:func:`match_direct_tension`).
+    """Predict ``rec`` (see the module doc).  ``tensile``: "direct" (default) — the model's direct
+    tension at the record's sphere size is made to meet the record's axial tensile strength
+    (:func:`match_direct_tension`); "split" — the calibration's splitting strength as scaled.
     ``softening_law``: the bonds' tensile softening (:attr:`dem.model.cpm.CpmParams.softening`),
-    "exponential" (YADE's CPM, default) or "mc2010" (fib MC2010's bilinear law), set before the
+    "mc2010" (fib MC2010's bilinear law, default) or "exponential" (YADE's CPM), set before the
     direct tension and fracture-energy calibrations, which then run with it.  ``rate_factor``:
     every beam (the work-of-fracture test, the ``calibrate_on`` records', the record's) at that
     times the default crosshead speed (:func:`dem.experiments.flexure.auto_rate_mm_per_s`).
@@ -430,8 +437,8 @@ def convergence_verdict(levels: list[dict], tol: float = CONVERGENCE_TOL) -> dic
 
 
 def convergence(rec: Record, cal: dict, calibrate_on=(), seeds=(1, 2, 3), threads=None, particle_mm_0=None,
-                levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, tensile: str = "split",
-                softening_law: str = "exponential", rate_factor: float = 1.0, check_rate: bool = False,
+                levels: int = 2, tol: float = CONVERGENCE_TOL, calibrate: bool = True, tensile: str = "direct",
+                softening_law: str = "mc2010", rate_factor: float = 1.0, check_rate: bool = False,
                 log=None) -> dict:
     """:func:`predict` at the material's sphere size and at ``levels − 1`` finer ones (each
     :data:`REFINE_RATIO` smaller, the softening calibrated again to the same target at each), and

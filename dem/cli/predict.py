@@ -29,12 +29,13 @@ def register(sub) -> None:
                    help="also run LEVELS - 1 finer sphere sizes (each 1.25 times smaller, softening calibrated "
                         "again) and say whether the peak has converged (within 3 %%); 0: off (default)")
     p.add_argument("--no-softening", action="store_true", help="keep the calibration's rel_ductility")
-    p.add_argument("--tensile-target", choices=["split", "direct"], default="split",
-                   help="split (default): the calibration's splitting strength as scaled; direct: also meet the "
-                        "record's axial tensile strength with the model's direct tension test at its sphere size")
-    p.add_argument("--softening-law", choices=["exponential", "mc2010"], default="exponential",
-                   help="the bonds' tensile softening: exponential (default; YADE's CPM) or mc2010 (fib MC2010's "
-                        "bilinear stress-crack opening law, the same fracture energy for the same rel_ductility)")
+    p.add_argument("--tensile-target", choices=["split", "direct"], default="direct",
+                   help="direct (default): the model's direct tension test at the record's sphere size meets its "
+                        "axial tensile strength (ft_MPa, else fib MC2010's fctm); split: the calibration's "
+                        "splitting strength as scaled")
+    p.add_argument("--softening-law", choices=["exponential", "mc2010"], default="mc2010",
+                   help="the bonds' tensile softening: mc2010 (default; fib MC2010's bilinear stress-crack opening "
+                        "law, the same fracture energy for the same rel_ductility) or exponential (YADE's CPM)")
     p.add_argument("--rate-factor", type=float, default=1.0, metavar="F",
                    help="every beam's crosshead at F times the default speed (auto_rate_mm_per_s; default 1): "
                         "a loading-rate convergence check, e.g. 0.5 and 0.25")

@@ -11,8 +11,8 @@
 #     calibrate_on: {}        # record -> [records whose curves calibrate its softening]
 #     particle_mm: null       # sphere diameter (null: from the record's max_aggregate_mm)
 #     softening: true         # calibrate rel_ductility to the record's GF first (--no-softening)
-#     tensile_target: split   # direct: the direct tension at the record's sphere size also meets its axial ft (--tensile-target)
-#     softening_law: exponential  # mc2010: the bonds soften on fib MC2010's bilinear curve (--softening-law)
+#     tensile_target: direct  # the direct tension at the record's sphere size meets its axial ft; split: the scaled splitting strength only (--tensile-target)
+#     softening_law: mc2010   # the bonds soften on fib MC2010's bilinear curve; exponential: YADE's CPM law (--softening-law)
 #     rate_factor: 1.0        # every beam's crosshead at this times the default speed (--rate-factor)
 #     rate_check: false       # the first seed's beam again at half the speed: quasi-static within 2 %? (--rate-check)
 #     convergence_levels: 0   # sphere-size check (--convergence N): N - 1 finer sizes, 1.25x each; 0: off
@@ -64,8 +64,8 @@ rule predict:
         seeds=int(PREDICT.get("seeds", 3)),
         particle_mm=PREDICT.get("particle_mm"),
         softening=bool(PREDICT.get("softening", True)),
-        tensile=PREDICT.get("tensile_target", "split"),
-        softening_law=PREDICT.get("softening_law", "exponential"),
+        tensile=PREDICT.get("tensile_target", "direct"),
+        softening_law=PREDICT.get("softening_law", "mc2010"),
         rate_factor=float(PREDICT.get("rate_factor", 1.0)),
         rate_check=bool(PREDICT.get("rate_check", False)),
         convergence_levels=int(PREDICT.get("convergence_levels", 0)),

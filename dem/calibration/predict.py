@@ -26,7 +26,9 @@ out 9.7 % weak with the splitting strength and the exponential law (the model's 
 0.82 of the fctm it was given as a splitting strength), 4.1 % weak with the direct target but 25 %
 low at 0.1 mm deflection with the exponential law (too brittle a tail at G_F met), and −0.8 %,
 −5.1 % at 0.1 mm, −1.3 % in work with both (README, "The default speed now follows the
-geometry").  They were chosen on B93; the D = 215 mm beam of the same batch is the blind test.
+geometry"); a calibration of the same targets searched on another packing seed gives −3.1 %,
+−22 %, −15 % (the tail depends on the calibration's friction angle).  They were chosen on B93; the
+D = 215 mm beam of the same batch is the blind test.
 
 The simulation is displacement-driven (the rollers' crosshead at the auto rate of
 :func:`dem.experiments.flexure.auto_rate_mm_per_s` for the test's geometry), whatever channel the lab's closed loop

@@ -458,3 +458,16 @@ def test_predict_defaults_agree_across_the_library_the_command_line_and_the_work
                           ("softening_law", "softening_law", "softening_law")):
         assert sig[lib].default == getattr(args, arg) == schema[key]["default"]
     assert (sig["tensile"].default, sig["softening_law"].default) == ("direct", "mc2010")
+
+
+def test_cracking_load_is_the_net_sections_bending_strength():
+    """σ = M (h/2) / (b h³/12) = ft on the ligament h = D − a: P = 4 M/S for centre loading,
+    P = 2 M/a' for two loads a' from the supports (hand-computed values)."""
+    plain = fracture.NotchedBeam(length_mm=400.0, width_mm=100.0, depth_mm=100.0, span_mm=300.0)
+    assert fracture.cracking_load_N(plain, 3e6) == pytest.approx(4 * (3e6 * 0.1 * 0.1 ** 2 / 6) / 0.3, rel=1e-12)
+    notched = fracture.NotchedBeam(length_mm=400.0, width_mm=100.0, depth_mm=100.0, span_mm=300.0,
+                                   notch_depth_mm=30.0)
+    assert fracture.cracking_load_N(notched, 3e6) == pytest.approx(0.49 * fracture.cracking_load_N(plain, 3e6))
+    four = fracture.NotchedBeam(length_mm=400.0, width_mm=100.0, depth_mm=100.0, span_mm=300.0,
+                                load_span_mm=100.0)
+    assert fracture.cracking_load_N(four, 3e6) == pytest.approx(2 * (3e6 * 0.1 * 0.1 ** 2 / 6) / 0.1, rel=1e-12)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from _repo_lock import repo_code_lock
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = REPO / ".test" / "config" / "config.yaml"
@@ -31,7 +32,7 @@ def _api(workdir: Path, configfile: Path, targets, dryrun: bool) -> list[str]:
                                           ResourceSettings)
 
     updated: list[str] = []
-    with SnakemakeApi(OutputSettings(quiet={Quietness.PROGRESS, Quietness.RULES}, show_failed_logs=True)) as api:
+    with repo_code_lock(), SnakemakeApi(OutputSettings(quiet={Quietness.PROGRESS, Quietness.RULES}, show_failed_logs=True)) as api:
         wf = api.workflow(resource_settings=ResourceSettings(cores=2),
                           config_settings=ConfigSettings(configfiles=[configfile]),
                           snakefile=REPO / "Snakefile", workdir=workdir)

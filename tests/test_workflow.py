@@ -9,6 +9,7 @@ from pathlib import Path
 import h5py
 import pytest
 import yaml
+from _repo_lock import repo_code_lock
 
 import stageio
 
@@ -133,12 +134,13 @@ def test_smoke_pipeline_runs_end_to_end(tmp_path):
     # file's bytes and times are restored after the dry run
     cells = REPO / "dem" / "kernels" / "cells.py"
     st, original = cells.stat(), cells.read_bytes()
-    try:
-        cells.write_bytes(original + b"\n# an edit\n")
-        jobs = _dry_jobs(tmp_path, "--configfile", str(SMOKE))
-    finally:
-        cells.write_bytes(original)
-        os.utime(cells, ns=(st.st_atime_ns, st.st_mtime_ns))
+    with repo_code_lock(exclusive=True):  # no rerun-asserting workflow of another worker sees the edit
+        try:
+            cells.write_bytes(original + b"\n# an edit\n")
+            jobs = _dry_jobs(tmp_path, "--configfile", str(SMOKE))
+        finally:
+            cells.write_bytes(original)
+            os.utime(cells, ns=(st.st_atime_ns, st.st_mtime_ns))
     assert "packing" in jobs and "flexure" in jobs and "audit" not in jobs, jobs
 
 

@@ -4,6 +4,7 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -453,7 +454,8 @@ def test_predict_defaults_agree_across_the_library_the_command_line_and_the_work
     sub = argparse.ArgumentParser().add_subparsers()
     cli.register(sub)
     args = sub.choices["predict"].parse_args(["some/record"])
-    schema = yaml.safe_load(open("workflow/schemas/config.schema.yaml"))["properties"]["predict"]["properties"]
+    schema_file = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
+    schema = yaml.safe_load(schema_file.read_text())["properties"]["predict"]["properties"]
     for lib, arg, key in (("tensile", "tensile_target", "tensile_target"),
                           ("softening_law", "softening_law", "softening_law")):
         assert sig[lib].default == getattr(args, arg) == schema[key]["default"]

@@ -136,9 +136,10 @@ def cracking_load_N(beam: NotchedBeam, ft_Pa: float) -> float:
     """Elastic cracking load of ``beam``'s net section, N: the load at which the bending stress on
     the ligament (D − a) reaches ``ft_Pa`` — centre loading P = (2/3)·ft·b·(D − a)²/S, two loads
     at a' = (S − L)/2 from the supports P = (1/3)·ft·b·(D − a)²/a'."""
-    h = (beam.depth_mm - beam.notch_depth_mm) * 1e-3
-    arm = 0.5 * (beam.span_mm - beam.load_span_mm) * 1e-3  # M = P·arm/2
-    return 2.0 * ft_Pa * beam.width_mm * 1e-3 * h * h / (6.0 * arm)
+    # the modulus of rupture is linear in the load: the load whose R on the ligament is ft
+    unit = analysis.flexural_strength(1.0, beam.span_mm * 1e-3, beam.width_mm * 1e-3,
+                                      (beam.depth_mm - beam.notch_depth_mm) * 1e-3, beam.load_span_mm * 1e-3)
+    return ft_Pa / unit.strength_Pa
 
 
 def run_beam(params: CpmParams, beam: NotchedBeam, d_mm: float, max_deflection_mm: float, seed: int = 1,

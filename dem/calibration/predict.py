@@ -7,14 +7,14 @@ and targets) carried to the record's stated values by the scaling laws of
 ft,split at the calibration's fc/ft,split).  ft,split: the record's ``ft_split_MPa``, else its
 ``ft_MPa`` (fib MC2010 eq. 5.1-8, α_sp = 1), else fib MC2010's fctm from ``fc_MPa`` (eq. 5.1-3).
 With ``tensile="direct"`` (the default since 2026-12-22; ``"split"`` keeps the scaled splitting
-strength alone, ``--tensile-target split``), the tensile strength a beam cracks at is then set too: the model's direct tension test at the record's sphere
-size is made to meet the record's axial tensile strength (:func:`match_direct_tension`; ft_MPa,
+strength alone, ``--tensile-target split``), the tensile strength a beam cracks at is then set
+too: the model's direct tension test at the record's sphere size is made to meet the record's axial tensile strength (:func:`match_direct_tension`; ft_MPa,
 else α_sp·ft_split, else MC2010's fctm), because the model's ratio of direct to splitting strength
 is its own (0.83 measured with the pipeline's calibration at 5 and at 10 mm) and not concrete's
 (α_sp = 1.0 in MC2010).  With ``softening_law="mc2010"`` (the default since 2026-12-22;
 ``--softening-law exponential`` is YADE's law) the bonds soften along fib MC2010's bilinear curve
-instead of YADE's exponential (:mod:`dem.model.cpm`), from the start of the chain: the direct tension test and the fracture-energy calibration run
-with it.  The CPM's own fracture energy is not a material input: the softening
+instead of YADE's exponential (:mod:`dem.model.cpm`), from the start of the chain: the direct
+tension test and the fracture-energy calibration run with it.  The CPM's own fracture energy is not a material input: the softening
 (``rel_ductility``) is calibrated (:mod:`dem.calibration.fracture`) to the record's ``GF_N_per_m``, else fib MC2010's
 73·fcm^0.18 (eq. 5.1-9), by the virtual work-of-fracture test, or, with ``calibrate_on``, to the
 work under those records' own curves.  The sphere size is the material's
@@ -31,8 +31,8 @@ geometry"); a calibration of the same targets searched on another packing seed g
 D = 215 mm beam of the same batch is the blind test.
 
 The simulation is displacement-driven (the rollers' crosshead at the auto rate of
-:func:`dem.experiments.flexure.auto_rate_mm_per_s` for the test's geometry), whatever channel the lab's closed loop
-followed; the deflection is the net mid-span deflection (yoke at mid-depth, relative to the
+:func:`dem.experiments.flexure.auto_rate_mm_per_s` for the test's geometry), whatever channel the
+lab's closed loop followed; the deflection is the net mid-span deflection (yoke at mid-depth, relative to the
 supports).  No self weight (gravity off): the work of fracture has m·g·δ0 = 0.
 
 SI inside; the result dict is in the record's units (N, mm, MPa, N/m).

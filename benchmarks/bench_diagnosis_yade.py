@@ -86,17 +86,67 @@ def run_split(split: str, simulator, budget: int, cache_dir, only=None, cross: b
     return rows
 
 
+#: "three normal tolerances" of the issue's goal, on the noise-free figures of the truth file
+#: against the mean of the batch's two references: the peak by 3 × the ASTM C78 single-operator
+#: CoV (locate.TAU_PEAK), either stiffness (crosshead, net deflection) by 3 × locate.TAU_STIFFNESS,
+#: or a crack outside the middle third (|x| > load span / 2) by more than 3 × the crack-position
+#: tolerance 0.1·depth (locate.CRACK_SIGMA_REL), at least simulator.OUTSIDE_CRACK_MIN_HEIGHT of
+#: the depth high (the crack the diagnosis itself takes as an ASTM C78 finding)
+THREE_TOL = 3.0
+
+
+def exceeds_three_tolerances(t: dict, refs: list[dict], half_mm: float, depth_mm: float) -> tuple[bool, str]:
+    """Whether a record's effect exceeds three normal tolerances in some regime (THREE_TOL), and
+    in which; read from the truth files only (after every diagnosis).  half_mm, depth_mm: the
+    record's load span / 2 and depth."""
+    from dem.diagnosis.locate import CRACK_SIGMA_REL, TAU_PEAK, TAU_STIFFNESS
+    from dem.diagnosis.simulator import OUTSIDE_CRACK_MIN_HEIGHT
+
+    nf = t["noise_free"]
+    why = []
+    for key, tol, name in (("peak_load_N", TAU_PEAK, "peak"), ("stiffness_crosshead_N_per_mm", TAU_STIFFNESS,
+                                                                 "crosshead stiffness"),
+                           ("stiffness_deflection_N_per_mm", TAU_STIFFNESS, "net stiffness")):
+        ref = sum(r["noise_free"][key] for r in refs) / len(refs)
+        d = nf[key] / ref - 1.0
+        if abs(d) > THREE_TOL * tol:
+            why.append(f"{name} {100 * d:+.1f} %")
+    half, depth = half_mm, depth_mm
+    for c in t.get("cracks", []):
+        if abs(c["x_mm"]) - half > THREE_TOL * CRACK_SIGMA_REL * depth and c["height_mm"] >= OUTSIDE_CRACK_MIN_HEIGHT * depth:
+            why.append(f"crack at {c['x_mm']:+.0f} mm")
+    return bool(why), ", ".join(why)
+
+
 def score(rows: list[dict]) -> dict:
-    """Read the truth of each diagnosed record and count: right, false alarms, confusion."""
+    """Read the truth of each diagnosed record and count: right, false alarms, confusion; and the
+    same for the effect records whose effect exceeds three normal tolerances
+    (:func:`exceeds_three_tolerances`), the population of the issue's goal."""
+    truths = {}
     for r in rows:
         t = json.loads((Path(r["folder"]) / "truth" / f"{r['id']}.json").read_text())
+        truths[(r["folder"], r["id"])] = t
         r["truth"] = t["effect"]
+    for r in rows:
+        if r["truth"] == "none":
+            r["exceeds_3_tol"], r["exceeds_why"] = False, ""
+            continue
+        refs = [t for (f, _), t in truths.items() if f == r["folder"] and t["reference"]]
+        if not refs:
+            refs = [json.loads(p.read_text()) for p in sorted((Path(r["folder"]) / "truth").glob("*.json"))]
+            refs = [t for t in refs if t["reference"]]
+        ry = yaml.safe_load((Path(r["folder"]) / r["id"] / "record.yaml").read_text())
+        r["exceeds_3_tol"], r["exceeds_why"] = exceeds_three_tolerances(
+            truths[(r["folder"], r["id"])], refs, 0.5 * float(ry["setup"]["load_span_mm"]),
+            float(ry["specimen"]["depth_mm"]))
     conf = defaultdict(lambda: defaultdict(int))
     for r in rows:
         conf[r["truth"]][r["named"]] += 1
     nulls = [r for r in rows if r["truth"] == "none"]
     eff = [r for r in rows if r["truth"] != "none"]
+    big = [r for r in eff if r["exceeds_3_tol"]]
     return {"right": sum(r["named"] == r["truth"] for r in eff), "effects": len(eff),
+            "right_3tol": sum(r["named"] == r["truth"] for r in big), "effects_3tol": len(big),
             "false_alarms": sum(r["named"] != "none" for r in nulls), "nulls": len(nulls),
             "confusion": {k: dict(v) for k, v in conf.items()}}
 
@@ -139,8 +189,12 @@ def main(argv=None) -> int:
         r = results[s]
         for x in r["rows"]:
             print(f"{s:8s} {x['batch']} {x['id']:10s} true {x['truth']:17s} named {x['named']}")
+        for x in r["rows"]:
+            if x["truth"] != "none" and not x["exceeds_3_tol"]:
+                print(f"{s:8s} {x['batch']} {x['id']:10s} within three normal tolerances ({x['truth']})")
         print(f"\n{s} ({a.simulator}): {r['right']}/{r['effects']} effects named right, "
-              f"{r['false_alarms']}/{r['nulls']} false alarms")
+              f"{r['false_alarms']}/{r['nulls']} false alarms; of the effects exceeding three normal "
+              f"tolerances (the goal's population): {r['right_3tol']}/{r['effects_3tol']}")
         print(table(r["confusion"]) + "\n")
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1, default=str))

@@ -390,9 +390,11 @@ def _cmp(segments, peak=(0.0, 0.0)):
               crack_chi2=0.0, metrics={"rmse_N": 0.0, "peak_error_percent": 0.0})
 
 
-def test_likelihood_is_the_exact_ar1_gaussian():
-    """neg2_log_lik against the dense form xᵀΣ⁻¹x, Σᵢⱼ = σ²ρ^|i−j| (no record noise), segment by
-    segment with each segment's own σ and ρ, plus the peak observations with the rising σ."""
+def test_likelihood_with_gaussian_innovations_is_the_exact_ar1_gaussian():
+    """neg2_log_lik with ν = ∞ against the dense form xᵀΣ⁻¹x, Σᵢⱼ = σ²ρ^|i−j| (no record noise),
+    segment by segment with each segment's own σ and ρ, plus the peak observations with the
+    rising σ."""
+    import math
     from types import SimpleNamespace as NS
     from dem.diagnosis.fit import Discrepancy, neg2_log_lik
     rng = np.random.default_rng(3)
@@ -405,7 +407,40 @@ def test_likelihood_is_the_exact_ar1_gaussian():
         S = (sd * 1000.0) ** 2 * rho ** np.abs(i[:, None] - i[None, :])
         want += float(x @ np.linalg.solve(S, x))
     want += (3.0 ** 2 + 4.0 ** 2) / 20.0 ** 2
+    assert neg2_log_lik(_cmp(segs, (3.0, 4.0)), al, nu=math.inf) == pytest.approx(want, rel=1e-10)
+
+
+def test_likelihood_innovations_are_student_t():
+    """The default likelihood against scipy's Student-t: each segment's −2 ln L is x₀²/σ² plus
+    −2·Σ[ln t_ν(eᵢ/a) − ln t_ν(0)] of its innovations eᵢ = xᵢ − ρxᵢ₋₁, a t of ν = STUDENT_NU
+    degrees of freedom of scale a = √((1 − ρ²)σ²); and a single step in a residual costs
+    logarithmically, not quadratically (the reason for the heavy tails)."""
+    import math
+    from types import SimpleNamespace as NS
+    from scipy.stats import t as student_t
+    from dem.diagnosis.fit import STUDENT_NU, Discrepancy, neg2_log_lik
+    rng = np.random.default_rng(5)
+    segs = [rng.normal(size=40), rng.normal(size=25) * 50.0, rng.normal(size=30)]
+    d = Discrepancy((0.02, 0.1, 0.05), (0.9, 0.5, 0.0), "test")
+    al = NS(peak_N=1000.0, noise_N=0.0, discrepancy=d)
+    nu = STUDENT_NU
+    want = 0.0
+    for x, sd, rho in zip(segs, d.sd_rel, d.rho):
+        s2 = (sd * 1000.0) ** 2
+        a = math.sqrt((1.0 - rho * rho) * s2)
+        e = x[1:] - rho * x[:-1]
+        want += x[0] ** 2 / s2 - 2.0 * float(np.sum(student_t.logpdf(e / a, nu) - student_t.logpdf(0.0, nu)))
+    want += (3.0 ** 2 + 4.0 ** 2) / 20.0 ** 2
     assert neg2_log_lik(_cmp(segs, (3.0, 4.0)), al) == pytest.approx(want, rel=1e-10)
+    # one step of 30 % of the peak in an otherwise perfect post-peak branch (s_δ 10 %, ρ 0.99)
+    d2 = Discrepancy((0.02, 0.1, 0.05), (0.9, 0.99, 0.0), "test")
+    al2 = NS(peak_N=1000.0, noise_N=0.0, discrepancy=d2)
+    step = [np.zeros(40), np.r_[np.zeros(12), np.full(13, 300.0)], np.zeros(30)]
+    gauss = neg2_log_lik(_cmp(step, (0.0, 0.0)), al2, nu=math.inf)
+    robust = neg2_log_lik(_cmp(step, (0.0, 0.0)), al2)
+    assert gauss == pytest.approx(300.0 ** 2 / ((1 - 0.99 ** 2) * 100.0 ** 2) + 12 * (300.0 * 0.01) ** 2
+                                  / ((1 - 0.99 ** 2) * 100.0 ** 2), rel=1e-9)
+    assert robust < 0.1 * gauss
 
 
 def test_laplace_evidence_of_a_gaussian_likelihood_is_analytic():

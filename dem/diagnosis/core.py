@@ -569,7 +569,10 @@ def _diagnose_once(record_dir, simulator: Simulator, references: Sequence = (), 
         f = refit(WithSpecimen(eff), ev, budget=budget + 3 ** (len(eff.params(inp, rec)) + 1))
         f.predicted = bool(eff.predicted(inp, rec))
         fits.append(f)
-    null = refit(SpecimenVariation(), ev, budget=budget)
+    # the null's search gets what a candidate of as many parameters gets (its 3ᵏ grid on top of
+    # the budget): an under-optimised null would hand its shortfall to every candidate as evidence
+    nullv = SpecimenVariation()
+    null = refit(nullv, ev, budget=budget + 3 ** len(nullv.params(inp, rec)))
     n_eff = score_all(baseline, fits, al, null=null)
     effect, chosen, reason = decide(before, baseline, fits, al)
     posterior = {"none": baseline.posterior, **{c.name: c.posterior for c in fits}}

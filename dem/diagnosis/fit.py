@@ -3,10 +3,11 @@
 The statistical model of a record (what :func:`neg2_log_lik` computes).  The residual vector of
 :func:`locate.compare` (record − model: load vs crosshead on the rising grid, the post-peak
 samples, load vs net deflection on the rising branch, the peak load and the displacement at peak)
-is Gaussian,
+is
 
     r = δ + ε,   ε ~ N(0, noise²·I)  (the record's own load noise, :attr:`Aligned.noise_N`),
-    δ ~ AR(1) within each curve segment, marginal sd s_δ, lag-1 correlation ρ,
+    δ ~ AR(1) within each curve segment, marginal sd s_δ, lag-1 correlation ρ, heavy-tailed
+        (Student-t) innovations,
 
 the model discrepancy δ: how a calibrated baseline differs from a normal specimen of another
 simulator or of the lab (packing scatter, the surrogate's form).  It is **learned from the
@@ -21,9 +22,27 @@ the n/(n − 1) of a sample variance (at least CURVE_MODEL_ERROR) and ρ their p
 autocorrelation, its variance s_δ²·(1 + 1/n) for a record (μ's own error from n references).
 With one reference: no mean, s_δ the rms of its residual; without references the stated
 defaults DEFAULT_DISCREPANCY.  With
-σ² = noise² + s_δ² (s_δ²·(1 + 1/n) with a mean) and ρ' = ρ·s_δ²/σ² (the same) each segment's −2 ln L is the exact AR(1) quadratic form
-[x₀² + Σ(xᵢ − ρ'xᵢ₋₁)²/(1 − ρ'²)]/σ² (the log-determinant is the same for every candidate and
-left out); the peak load and the displacement at peak are one observation each with variance σ².
+σ² = noise² + s_δ² (s_δ²·(1 + 1/n) with a mean) and ρ' = ρ·s_δ²/σ² (the same) each segment is an
+AR(1) process whose first value is Gaussian with variance σ² and whose innovations
+eᵢ = xᵢ − ρ'xᵢ₋₁ are Student-t with ν = STUDENT_NU = 4 degrees of freedom (Lange, Little & Taylor
+1989, JASA 84:881, "Robust statistical modeling using the t distribution": ν = 4 as the robust
+default) whose scale is the Gaussian AR(1)'s innovation sd √((1 − ρ'²)σ²):
+
+    −2 ln L = x₀²/σ² + Σᵢ (ν + 1)·ln(1 + zᵢ²/ν),   zᵢ² = eᵢ²/((1 − ρ'²)σ²)
+
+(the normalising constants are the same for every candidate and left out; ν = ∞ gives the
+Gaussian AR(1) quadratic form [x₀² + Σ eᵢ²/(1 − ρ'²)]/σ²).  Why heavy tails: a record's
+post-peak branch drops in steps (a snap-back through the crosshead, a ligament breaking), and a
+model that puts a drop a little earlier or later than the record leaves one innovation of the
+size of the drop.  Gaussian innovations charge it quadratically — a 30 % drop against a 9 %
+discrepancy at ρ' = 0.99 costs about 480 units of −2 ln L — so any candidate that happens to
+move a drop beat the null on normal beams (the false alarms of the YADE benchmark's dev split);
+t innovations charge it logarithmically, and a misfit that persists along the curve (what an
+effect makes) is still charged about quadratically ((ν + 1)/ν = 1.25 times the Gaussian's for
+small innovations).  The scale, not the variance, is the AR(1)'s: a t of the same variance (scale²
+(ν − 2)/ν of it) is 2.5 times sharper than the Gaussian near zero, and on the dev split it named
+33 of 138 normal beams against 15 (tried 2026-12-22, not taken).  The peak load and the displacement at peak
+are one Gaussian observation each with variance σ².
 The record's crack position is one more Gaussian observation: χ²_crack = (distance from where
 the model cracks / (0.1·depth))² (:func:`locate.compare`; the governing crack is the one outside
 the middle third when the record has one, :func:`dem.diagnosis.simulator.governing_crack`).
@@ -87,6 +106,9 @@ TWO_LN_B_MIN = 10.0
 AMBIGUOUS_2LNB = 6.0
 #: prior probability of ``none`` (the baseline is complete); the candidates share the rest equally
 PRIOR_NONE = 0.5
+#: degrees of freedom of the Student-t innovations of the discrepancy's AR(1) (module docstring;
+#: Lange, Little & Taylor 1989, JASA 84:881); math.inf gives Gaussian innovations
+STUDENT_NU = 4.0
 
 
 @dataclass(frozen=True)
@@ -267,20 +289,28 @@ def _discrepancy(aligned) -> Discrepancy:
     return getattr(aligned, "discrepancy", None) or DEFAULT_DISCREPANCY
 
 
-def _ar1(x: np.ndarray, s2: float, rho: float) -> float:
+def _ar1(x: np.ndarray, s2: float, rho: float, nu: float = STUDENT_NU) -> float:
+    """−2 ln L (constants left out) of one segment: x₀ Gaussian of variance s2, the innovations
+    xᵢ − ρxᵢ₋₁ Student-t with ``nu`` degrees of freedom and scale √((1 − ρ²)·s2) (Gaussian of that
+    sd for nu = inf); module docstring."""
     if len(x) == 0:
         return 0.0
-    q = float(x[0] ** 2)
+    q = float(x[0] ** 2) / s2
     if len(x) > 1:
         e = x[1:] - rho * x[:-1]
-        q += float(np.dot(e, e)) / (1.0 - rho * rho)
-    return q / s2
+        z2 = e * e / ((1.0 - rho * rho) * s2)
+        if math.isinf(nu):
+            q += float(np.sum(z2))
+        else:
+            q += float(np.sum((nu + 1.0) * np.log1p(z2 / nu)))
+    return q
 
 
-def neg2_log_lik(cmp: Comparison, aligned: Aligned) -> float:
-    """−2·ln L of a comparison without its constant (module docstring): the AR(1) quadratic form
-    of each curve segment with its own σ² = noise² + (s_δ·peak)² and ρ' = ρ·s_δ²/σ², plus the two
-    peak observations with the rising segment's σ²."""
+def neg2_log_lik(cmp: Comparison, aligned: Aligned, nu: float = STUDENT_NU) -> float:
+    """−2·ln L of a comparison without its constant (module docstring): the AR(1) of each curve
+    segment (Student-t innovations with ``nu`` degrees of freedom; Gaussian for nu = inf) with its
+    own σ² = noise² + (s_δ·peak)² and ρ' = ρ·s_δ²/σ², plus the two peak observations with the
+    rising segment's σ²."""
     d = _discrepancy(aligned)
     segs, peak = _segments(cmp)
     infl = 1.0
@@ -295,7 +325,7 @@ def neg2_log_lik(cmp: Comparison, aligned: Aligned) -> float:
         sd = d.sd_rel[j] * aligned.peak_N
         s2d = infl * sd * sd
         s2 = aligned.noise_N ** 2 + s2d
-        q += _ar1(x, s2, d.rho[j] * s2d / s2)
+        q += _ar1(x, s2, d.rho[j] * s2d / s2, nu)
         if j == 0:
             q += float(np.dot(peak, peak)) / s2
     return q

@@ -38,10 +38,10 @@ YADE_COMMON = {"VEL": "0.1", "RAMP_S": "0.0015", "STOP_FRAC": "0.6", "HEAD_MAX_M
 #: held-out batch until its one scoring (2026-12-17); having been looked at, it is dev data now
 #: (SPLIT.md).  Its folder stays under out/heldout/C so that earlier figures can be re-run.
 SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "dev", "F": "dev", "G": "dev", "H": "dev",
-         "I": "heldout"}
+         "I": "heldout", "J": "heldout"}
 #: where a batch's records live (out/<folder>/<batch>/): the split they were made for
 FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3", "F": "heldout4",
-          "G": "heldout5", "H": "heldout6", "I": "heldout7"}
+          "G": "heldout5", "H": "heldout6", "I": "heldout7", "J": "heldout8"}
 def draw_batch(seed: int) -> dict:
     """The effect parameters of a batch by batch E's rule (SPLIT.md): each drawn once from
     numpy default_rng(seed), in this order, uniform over batches A-C's range: mu 0.25-0.6; the flaw
@@ -67,6 +67,8 @@ def draw_batch(seed: int) -> dict:
 
 #: batch I's parameters (E's rule, drawn before any I run)
 _I = draw_batch(20261225)
+#: batch J's parameters (E's rule, drawn before any J run and before I's one scoring)
+_J = draw_batch(20261226)
 #: (batch, case key, effect, YADE environment of the effect, post-processing parameters, packing seed)
 CASES = [
     ("A", "ref1", "none", {}, {}, 101),
@@ -173,6 +175,19 @@ CASES = [
     ("I", "comp", "compliance", {}, {"extra_compliance_m_per_N": _I["compliance_m_per_N"]}, 908),
     ("I", "null1", "none", {}, {}, 909),
     ("I", "null2", "none", {}, {}, 910),
+    # batch J (2026-12-22, written before I's one scoring, held out for the change after it): E's
+    # rule, draw_batch(20261226); seeds 1001-1010
+    ("J", "ref1", "none", {}, {}, 1001),
+    ("J", "ref2", "none", {}, {}, 1002),
+    ("J", "rf", "roller_friction", {"MU": f"{_J['mu']:g}"}, {}, 1003),
+    ("J", "flaw", "flaw", {"FLAW_X_MM": f"{_J['flaw_x_mm']:g}", "FLAW_DEPTH_MM": f"{_J['flaw_depth_mm']:g}"}, {}, 1004),
+    ("J", "sd", "surface_damage", {"SD_THICK_MM": f"{_J['sd_thick_mm']:g}", "SD_DAMAGE": f"{_J['sd_damage']:g}"}, {}, 1005),
+    ("J", "soft", "softening", {"RELDUCT": f"{_J['rel_ductility']:g}"}, {}, 1006),
+    ("J", "scat", "strength_scatter", {"SCATTER_COV": f"{_J['cov']:g}", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "10107"},
+     {}, 1007),
+    ("J", "comp", "compliance", {}, {"extra_compliance_m_per_N": _J["compliance_m_per_N"]}, 1008),
+    ("J", "null1", "none", {}, {}, 1009),
+    ("J", "null2", "none", {}, {}, 1010),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601

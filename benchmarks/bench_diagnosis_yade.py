@@ -7,8 +7,8 @@ simulator the diagnosis uses, and each record is diagnosed against its batch's t
 The truth files (``truth/<id>.json``, outside the record folders) are read only after every
 record of a split has been diagnosed, to score.  The heldout split is scored and printed first;
 ``--split dev`` scores only the dev split (the one used while developing).  Splits
-(:data:`SPLIT_FOLDERS`): dev = batches A–H (C–H were held out until their one scoring, on
-2026-12-17, 2026-12-21 and 2026-12-22), heldout = batch I (2026-12-22, not yet scored).  On dev, every reference is also diagnosed against
+(:data:`SPLIT_FOLDERS`): dev = batches A–I (C–I were held out until their one scoring, on
+2026-12-17, 2026-12-21 and 2026-12-22), heldout = batch J (2026-12-22, not yet scored).  On dev, every reference is also diagnosed against
 each other batch's two references (the cross-batch nulls).
 
     python benchmarks/bench_diagnosis_yade.py [--split heldout|dev|all] [--simulator hinge|dem]
@@ -40,12 +40,12 @@ from dem.diagnosis.registry import make_simulator
 ROOT = Path(__file__).resolve().parent / "yade_records" / "out"
 
 
-#: the batch folders of each split (yade_records/SPLIT.md): batches C–H were held out until their
-#: one scoring (C on 2026-12-17, D–G on 2026-12-21, H on 2026-12-22) and are dev data since; batch
-#: I (made 2026-12-22, before H's scoring, not yet scored) is held out
+#: the batch folders of each split (yade_records/SPLIT.md): batches C–I were held out until their
+#: one scoring (C on 2026-12-17, D–G on 2026-12-21, H and I on 2026-12-22) and are dev data since;
+#: batch J (written 2026-12-22, before I's scoring, not yet scored) is held out
 SPLIT_FOLDERS = {"dev": ["dev/A", "dev/B", "heldout/C", "heldout2/D", "heldout3/E", "heldout4/F", "heldout5/G",
-                         "heldout6/H"],
-                 "heldout": ["heldout7/I"]}
+                         "heldout6/H", "heldout7/I"],
+                 "heldout": ["heldout8/J"]}
 
 
 def batches(split: str, only=None) -> list[Path]:

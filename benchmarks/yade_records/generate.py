@@ -33,12 +33,12 @@ SCRIPT = HERE / "yade_beam.py"
 #: settings of every YADE run (all classes alike)
 YADE_COMMON = {"VEL": "0.1", "RAMP_S": "0.0015", "STOP_FRAC": "0.6", "HEAD_MAX_MM": "0.45",
                "SPHERES_IN_CELL": "1000", "REC_EVERY": "10"}
-#: batch -> split.  Batch I is held out: never to be used for a decision.  Batches D-H were held
-#: out until their one scoring (D-G 2026-12-21, H 2026-12-22) and are dev data now.  Batch C was the
+#: batch -> split.  Batch J is held out: never to be used for a decision.  Batches D-I were held
+#: out until their one scoring (D-G 2026-12-21, H and I 2026-12-22) and are dev data now.  Batch C was the
 #: held-out batch until its one scoring (2026-12-17); having been looked at, it is dev data now
 #: (SPLIT.md).  Its folder stays under out/heldout/C so that earlier figures can be re-run.
 SPLIT = {"A": "dev", "B": "dev", "C": "dev", "D": "dev", "E": "dev", "F": "dev", "G": "dev", "H": "dev",
-         "I": "heldout", "J": "heldout"}
+         "I": "dev", "J": "heldout"}
 #: where a batch's records live (out/<folder>/<batch>/): the split they were made for
 FOLDER = {"A": "dev", "B": "dev", "C": "heldout", "D": "heldout2", "E": "heldout3", "F": "heldout4",
           "G": "heldout5", "H": "heldout6", "I": "heldout7", "J": "heldout8"}

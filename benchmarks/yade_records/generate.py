@@ -424,10 +424,17 @@ def cmd_convert():
 
 
 def cmd_table():
+    """The truth table (out/table.md) of the dev batches.  A held-out batch is not tabulated: its
+    truths stay in its truth files until its one scoring (an earlier version printed and committed
+    every batch's rows, held-out ones included)."""
     rows = []
+    held = []
     for batch in SPLIT:
         tdir = OUT / FOLDER[batch] / batch / "truth"
         if not tdir.exists():
+            continue
+        if SPLIT[batch] == "heldout":
+            held.append(batch)
             continue
         ts = [json.loads(p.read_text()) for p in sorted(tdir.glob("*.json"))]
         refs = [t for t in ts if t["reference"]]
@@ -449,6 +456,8 @@ def cmd_table():
             "k deflection vs refs | end load / peak | cracks x/height mm | flexural | YADE CPU s |\n"
             "|---|---|---|---|---|---|---|---|---|---|---|---|")
     text = head + "\n" + "\n".join(rows)
+    if held:
+        text += f"\n\nHeld out, not tabulated: batch(es) {', '.join(held)}."
     (OUT / "table.md").write_text(text + "\n")
     print(text)
     return 0

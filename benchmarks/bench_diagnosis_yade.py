@@ -12,7 +12,7 @@ record of a split has been diagnosed, to score.  The heldout split is scored and
 each other batch's two references (the cross-batch nulls).
 
     python benchmarks/bench_diagnosis_yade.py [--split heldout|dev|all] [--simulator hinge|dem]
-        [--budget N] [--batches A,B] [--no-cross] [--json OUT]
+        [--budget N] [--batches A,B] [--no-cross] [--also-without yJ_beam8] [--json OUT]
 
 Printed: one line per record (split, batch, id, named effect, its posterior probability, the true
 effect once scored), then per split the number named right, the false alarms among the nulls
@@ -172,6 +172,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", default=None)
     ap.add_argument("--batches", default=None, help="only these batches of the split, comma-separated (e.g. A,D)")
     ap.add_argument("--no-cross", action="store_true", help="leave out the cross-batch nulls")
+    ap.add_argument("--also-without", default=None,
+                    help="record ids whose truth was seen before the score (SPLIT.md): the split is scored "
+                         "again without them (e.g. yJ_beam8)")
     a = ap.parse_args(argv)
     only = set(a.batches.split(",")) if a.batches else None
     sim = make_simulator(a.simulator)
@@ -196,6 +199,13 @@ def main(argv=None) -> int:
               f"{r['false_alarms']}/{r['nulls']} false alarms; of the effects exceeding three normal "
               f"tolerances (the goal's population): {r['right_3tol']}/{r['effects_3tol']}")
         print(table(r["confusion"]) + "\n")
+        if a.also_without:
+            seen = set(a.also_without.split(","))
+            r2 = score([x for x in r["rows"] if x["id"] not in seen])
+            r["without_seen"] = {k: v for k, v in r2.items() if k != "confusion"}
+            print(f"{s} ({a.simulator}) without {', '.join(sorted(seen))}: {r2['right']}/{r2['effects']} effects, "
+                  f"{r2['right_3tol']}/{r2['effects_3tol']} of the goal's population, "
+                  f"{r2['false_alarms']}/{r2['nulls']} false alarms\n")
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1, default=str))
     return 0

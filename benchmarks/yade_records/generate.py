@@ -65,6 +65,26 @@ def draw_batch(seed: int) -> dict:
             "compliance_m_per_N": float(f"{comp:.3g}")}
 
 
+def _drawn_cases(batch: str, p: dict, seed0: int, field_seed: str) -> list:
+    """The ten cases of a batch drawn by E's rule (:func:`draw_batch` values ``p``): two
+    references, the six effects, two normal beams, packing seeds seed0 + 1 ... seed0 + 10."""
+    return [
+        (batch, "ref1", "none", {}, {}, seed0 + 1),
+        (batch, "ref2", "none", {}, {}, seed0 + 2),
+        (batch, "rf", "roller_friction", {"MU": f"{p['mu']:g}"}, {}, seed0 + 3),
+        (batch, "flaw", "flaw", {"FLAW_X_MM": f"{p['flaw_x_mm']:g}", "FLAW_DEPTH_MM": f"{p['flaw_depth_mm']:g}"}, {},
+         seed0 + 4),
+        (batch, "sd", "surface_damage", {"SD_THICK_MM": f"{p['sd_thick_mm']:g}", "SD_DAMAGE": f"{p['sd_damage']:g}"},
+         {}, seed0 + 5),
+        (batch, "soft", "softening", {"RELDUCT": f"{p['rel_ductility']:g}"}, {}, seed0 + 6),
+        (batch, "scat", "strength_scatter", {"SCATTER_COV": f"{p['cov']:g}", "SCATTER_CORR_MM": "50",
+                                             "SCATTER_SEED": field_seed}, {}, seed0 + 7),
+        (batch, "comp", "compliance", {}, {"extra_compliance_m_per_N": p["compliance_m_per_N"]}, seed0 + 8),
+        (batch, "null1", "none", {}, {}, seed0 + 9),
+        (batch, "null2", "none", {}, {}, seed0 + 10),
+    ]
+
+
 #: batch I's parameters (E's rule, drawn before any I run)
 _I = draw_batch(20261225)
 #: batch J's parameters (E's rule, drawn before any J run and before I's one scoring)
@@ -164,30 +184,10 @@ CASES = [
     # batch I (2026-12-22, made before H's one scoring, held out for the change after it): E's
     # rule, draw_batch(20261225) (which gives E's and H's values back from their seeds), drawn
     # before any I run; seeds 901-910
-    ("I", "ref1", "none", {}, {}, 901),
-    ("I", "ref2", "none", {}, {}, 902),
-    ("I", "rf", "roller_friction", {"MU": f"{_I['mu']:g}"}, {}, 903),
-    ("I", "flaw", "flaw", {"FLAW_X_MM": f"{_I['flaw_x_mm']:g}", "FLAW_DEPTH_MM": f"{_I['flaw_depth_mm']:g}"}, {}, 904),
-    ("I", "sd", "surface_damage", {"SD_THICK_MM": f"{_I['sd_thick_mm']:g}", "SD_DAMAGE": f"{_I['sd_damage']:g}"}, {}, 905),
-    ("I", "soft", "softening", {"RELDUCT": f"{_I['rel_ductility']:g}"}, {}, 906),
-    ("I", "scat", "strength_scatter", {"SCATTER_COV": f"{_I['cov']:g}", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "9107"},
-     {}, 907),
-    ("I", "comp", "compliance", {}, {"extra_compliance_m_per_N": _I["compliance_m_per_N"]}, 908),
-    ("I", "null1", "none", {}, {}, 909),
-    ("I", "null2", "none", {}, {}, 910),
+    *_drawn_cases("I", _I, 900, "9107"),
     # batch J (2026-12-22, written before I's one scoring, held out for the change after it): E's
     # rule, draw_batch(20261226); seeds 1001-1010
-    ("J", "ref1", "none", {}, {}, 1001),
-    ("J", "ref2", "none", {}, {}, 1002),
-    ("J", "rf", "roller_friction", {"MU": f"{_J['mu']:g}"}, {}, 1003),
-    ("J", "flaw", "flaw", {"FLAW_X_MM": f"{_J['flaw_x_mm']:g}", "FLAW_DEPTH_MM": f"{_J['flaw_depth_mm']:g}"}, {}, 1004),
-    ("J", "sd", "surface_damage", {"SD_THICK_MM": f"{_J['sd_thick_mm']:g}", "SD_DAMAGE": f"{_J['sd_damage']:g}"}, {}, 1005),
-    ("J", "soft", "softening", {"RELDUCT": f"{_J['rel_ductility']:g}"}, {}, 1006),
-    ("J", "scat", "strength_scatter", {"SCATTER_COV": f"{_J['cov']:g}", "SCATTER_CORR_MM": "50", "SCATTER_SEED": "10107"},
-     {}, 1007),
-    ("J", "comp", "compliance", {}, {"extra_compliance_m_per_N": _J["compliance_m_per_N"]}, 1008),
-    ("J", "null1", "none", {}, {}, 1009),
-    ("J", "null2", "none", {}, {}, 1010),
+    *_drawn_cases("J", _J, 1000, "10107"),
 ]
 #: seed of the shuffle that gives the effect records their numbers (beam1..6) within a batch
 ID_SHUFFLE_SEED = 20240601

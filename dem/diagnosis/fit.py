@@ -35,14 +35,14 @@ Gaussian AR(1) quadratic form [x₀² + Σ eᵢ²/(1 − ρ'²)]/σ²).  Why hea
 post-peak branch drops in steps (a snap-back through the crosshead, a ligament breaking), and a
 model that puts a drop a little earlier or later than the record leaves one innovation of the
 size of the drop.  Gaussian innovations charge it quadratically — a 30 % drop against a 9 %
-discrepancy at ρ' = 0.99 costs about 480 units of −2 ln L — so any candidate that happens to
+discrepancy at ρ' = 0.988 costs about 480 units of −2 ln L — so any candidate that happens to
 move a drop beat the null on normal beams (the false alarms of the YADE benchmark's dev split);
 t innovations charge it logarithmically, and a misfit that persists along the curve (what an
 effect makes) is still charged about quadratically ((ν + 1)/ν = 1.25 times the Gaussian's for
 small innovations).  The scale, not the variance, is the AR(1)'s: a t of the same variance (scale²
 (ν − 2)/ν of it) is 2.5 times sharper than the Gaussian near zero, and on the dev split it named
-33 of 138 normal beams against 15 (tried 2026-12-22, not taken).  The peak load and the displacement at peak
-are one Gaussian observation each with variance σ².
+33 of 138 normal beams against 15 (tried 2026-12-22, not taken).  The peak load and the
+displacement at peak are one Gaussian observation each with variance σ².
 The record's crack position is one more Gaussian observation: χ²_crack = (distance from where
 the model cracks / (0.1·depth))² (:func:`locate.compare`; the governing crack is the one outside
 the middle third when the record has one, :func:`dem.diagnosis.simulator.governing_crack`).

@@ -22,8 +22,6 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
-
 from dem.diagnosis import HingeSimulator, diagnose, effects
 from dem.diagnosis.core import with_self_weight
 from dem.diagnosis.simulator import SimInput
@@ -55,7 +53,8 @@ cv = b93.curve
 soft = next((c for c in d.candidates if c["name"] == "softening"), None)
 out["fracture_energy_N_per_m"] = {
     "stated": b93.material.GF_N_per_m, "mc2010_baseline": d.baseline["GF_N_per_m"],
-    "work_under_the_record_to_its_end": curve_work_of_fracture_N_per_m(b93.specimen, b93.setup, cv), "record_end_mm": float(cv.deflection_mm.max()),
+    "work_under_the_record_to_its_end": curve_work_of_fracture_N_per_m(b93.specimen, b93.setup, cv),
+    "record_end_mm": float(cv.deflection_mm.max()),
     "softening_candidate_fit": None if soft is None else d.baseline["GF_N_per_m"] * soft["parameters"]["GF_factor"]["value"]}
 
 
@@ -73,7 +72,8 @@ base215.max_crosshead_m = 0.3e-3
 variants = {"baseline": lambda i, rec: i}
 if d.effect not in ("none", "unexplained"):
     eff = effects.get(d.effect)
-    pars = {k: v["value"] for k, v in d.parameters.items() if k != "ft_factor" and not v.get("derived")}  # the specimen's own strength is not carried
+    # the specimen's own strength (ft_factor) is not carried to the other size
+    pars = {k: v["value"] for k, v in d.parameters.items() if k != "ft_factor" and not v.get("derived")}
     variants[f"with {d.effect}"] = lambda i, rec: eff.apply(i, pars)
 for name, f in variants.items():
     p93, s93 = peak_and_sigma(b93, f(base93, b93))

@@ -127,14 +127,15 @@ def score(rows: list[dict]) -> dict:
         t = json.loads((Path(r["folder"]) / "truth" / f"{r['id']}.json").read_text())
         truths[(r["folder"], r["id"])] = t
         r["truth"] = t["effect"]
+    batch_refs: dict[str, list[dict]] = {}  # folder -> its two references' truths
     for r in rows:
         if r["truth"] == "none":
             r["exceeds_3_tol"], r["exceeds_why"] = False, ""
             continue
-        refs = [t for (f, _), t in truths.items() if f == r["folder"] and t["reference"]]
-        if not refs:
-            refs = [json.loads(p.read_text()) for p in sorted((Path(r["folder"]) / "truth").glob("*.json"))]
-            refs = [t for t in refs if t["reference"]]
+        if r["folder"] not in batch_refs:
+            ts = [json.loads(p.read_text()) for p in sorted((Path(r["folder"]) / "truth").glob("*.json"))]
+            batch_refs[r["folder"]] = [t for t in ts if t["reference"]]
+        refs = batch_refs[r["folder"]]
         ry = yaml.safe_load((Path(r["folder"]) / r["id"] / "record.yaml").read_text())
         r["exceeds_3_tol"], r["exceeds_why"] = exceeds_three_tolerances(
             truths[(r["folder"], r["id"])], refs, 0.5 * float(ry["setup"]["load_span_mm"]),
